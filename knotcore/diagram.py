@@ -212,8 +212,7 @@ class Diagram:
                 if p.over:
                     if p.label in over_at:
                         raise DiagramError(
-                            f"crossing {p.label} is over twice: at {_where(*over_at[p.label], n)} "
-                            f"and {_where(s, i, n)}"
+                            f"crossing {p.label} is over twice: at {_where(*over_at[p.label], n)} and {_where(s, i, n)}"
                         )
                     over_at[p.label] = (s, i)
         for label, seen in index.items():
@@ -390,7 +389,9 @@ class Diagram:
     def relabel(self, mapping: Mapping[int, int]) -> Diagram:
         """Rename crossings; labels missing from ``mapping`` keep their names."""
         strands = tuple(
-            Strand(tuple(Passage(mapping.get(p.label, p.label), p.over) for p in st.passages), st.closed, st.head, st.tail)
+            Strand(
+                tuple(Passage(mapping.get(p.label, p.label), p.over) for p in st.passages), st.closed, st.head, st.tail
+            )
             for st in self.strands
         )
         signs = None if self._signs is None else {mapping.get(c, c): v for c, v in self._signs.items()}
