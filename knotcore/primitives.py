@@ -207,10 +207,10 @@ class Move:
             return Segment(s, 1 if side == "head" else n - 1)
         if self.kind is MoveKind.R1:
             return Segment(*_dart_edge(d, self.darts[0]))
-        edges = [_dart_edge(d, x) for x in self.darts]
-        overs = [x for x, e in zip(self.darts, edges) if (x & 3) < 2 and (d.links.twin[x] & 3) < 2]
         if self.rule is Rule.SEQUENCE:
             return self._sequence_grasp()
+        edges = [_dart_edge(d, x) for x in self.darts]
+        overs = [x for x in self.darts if (x & 3) < 2 and (d.links.twin[x] & 3) < 2]
         top = _dart_edge(d, overs[0])
         if self.kind is MoveKind.R2:
             first = min(edges)

@@ -51,7 +51,7 @@ def test_bad_values():
     with pytest.raises(DiagramError, match="closed strand has no ends"):
         Strand((), closed=True, head=End.OUT_OF_VIEW)
     with pytest.raises(DiagramError, match="no crossing signs"):
-        Diagram.from_gauss_words([[1, -1]]).signs
+        _ = Diagram.from_gauss_words([[1, -1]]).signs
 
 
 def test_crossing_free_diagrams_count_as_signed():
