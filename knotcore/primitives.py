@@ -206,7 +206,7 @@ class Move:
             n = len(d.strands[s])
             return Segment(s, 1 if side == "head" else n - 1)
         if self.kind is MoveKind.R1:
-            return Segment(*_dart_edge(d, self.darts[0]))
+            return Segment(*(self.params[0] if self.rule is Rule.SEQUENCE else _dart_edge(d, self.darts[0])))
         if self.rule is Rule.SEQUENCE:
             return self._sequence_grasp()
         edges = [_dart_edge(d, x) for x in self.darts]

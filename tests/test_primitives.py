@@ -155,6 +155,29 @@ def test_every_detected_move_applies_and_changes_the_count_exactly(d):
 
 
 @given(grown_diagrams())
+def test_every_move_describes_itself(d):
+    for diagram in (d, Diagram(d.strands)):
+        for m in find_moves(diagram):
+            j = m.to_json()
+            assert j["kind"] == m.kind.value and j["crossings"] == list(m.crossings)
+            g = m.grasp
+            strand = diagram.strands[g.strand]
+            assert 0 <= g.edge <= len(strand.passages)
+            if m.kind is MoveKind.R1:
+                # the grasped edge is the loop: it runs between the two passages of the crossing
+                a, b = diagram.positions(m.crossings[0])
+                assert g.strand == a[0] and g.edge in {b[1], (a[1] + 1) % max(1, len(strand)), 0}
+            if m.kind is MoveKind.R2:
+                over_edge_labels = set()
+                passages = strand.passages
+                n = len(passages)
+                prev = passages[g.edge - 1] if (g.edge > 0 or strand.closed) else None
+                nxt = passages[g.edge % n] if (g.edge < n or strand.closed) else None
+                over_edge_labels = {p.label for p in (prev, nxt) if p is not None and p.over}
+                assert over_edge_labels == set(m.crossings), "the grasped R2 edge is the upper one"
+
+
+@given(grown_diagrams())
 def test_face_moves_are_also_found_by_the_sequence_rules(d):
     unsigned = Diagram(d.strands)
     for kind in ("R1", "R2"):

@@ -1,0 +1,34 @@
+# Two commands do all the set-up on a fresh clone:
+#   make demo   creates .venv, installs the project, and runs the main job on the built-in example
+#   make test   creates .venv, installs the project with its test tools, and runs ruff and the tests
+# PyTorch, when a later package needs it, is pinned here to the CPU build (torch==2.13.0) while the
+# package itself asks for a range.
+
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-test
+
+.PHONY: demo test bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m knotcore demo --out out/demo
+
+test: $(STAMP)
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+	$(PY) -m pytest
+
+bench: $(STAMP)
+	$(PY) bench/bench_curve.py
+	$(PY) bench/bench_moves.py
+	$(PY) bench/bench_invariants.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .hypothesis

@@ -1,0 +1,3 @@
+from knotcore.cli import main
+
+raise SystemExit(main())
