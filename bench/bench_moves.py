@@ -41,37 +41,40 @@ def timeit(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
+def bench_one(target: int, seed: int, repeat: int) -> str:
+    """One row of the table: build faces, detect all moves, apply one move, rebuild its faces."""
+    d = walk_diagram(target, seed)
+    fresh = Diagram._trusted(d.strands, dict(d.signs))
+    t_faces = timeit(lambda: Faces.build(fresh.links, fresh.signs), repeat)
+    _ = d.faces
+    t_detect = timeit(lambda: find_moves(d), repeat)
+    moves = find_moves(d)
+    pick = next(m for m in moves if m.kind.value in ("R2", "R1", "R3"))
+
+    def apply_once() -> None:
+        pick.__dict__.pop("result", None)
+        _ = pick.result
+
+    t_apply = timeit(apply_once, repeat)
+    r = pick.result
+    t_rebuild = timeit(lambda: Faces.build(r.links, r.signs), repeat)
+    return (
+        f"{len(d):>9} {t_faces * 1e3:>7.2f}ms {t_detect * 1e3:>7.2f}ms {len(moves):>6} "
+        f"{t_apply * 1e3:>7.3f}ms {t_rebuild * 1e3:>7.2f}ms   ({pick.kind.value})"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--crossings", type=int, nargs="+", default=[200, 2000])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
+    print("faces: build the faces from scratch; detect: find every move (faces built);")
+    print("apply: one move with its local face update; rebuild: its faces from scratch instead")
     print(f"{'crossings':>9} {'faces':>9} {'detect':>9} {'moves':>6} {'apply':>9} {'rebuild':>9}")
     for target in args.crossings:
-        d = walk_diagram(target, args.seed)
-        fresh = Diagram._trusted(d.strands, dict(d.signs))
-        t_faces = timeit(lambda: Faces.build(fresh.links, fresh.signs), args.repeat)
-        _ = d.faces
-        t_detect = timeit(lambda: find_moves(d), args.repeat)
-        moves = find_moves(d)
-        pick = next(m for m in moves if m.kind.value in ("R2", "R1", "R3"))
-
-        def apply_once() -> None:
-            pick.__dict__.pop("result", None)
-            _ = pick.result
-
-        t_apply = timeit(apply_once, args.repeat)
-
-        def rebuild() -> None:
-            r = pick.result
-            Faces.build(r.links, r.signs)
-
-        t_rebuild = timeit(rebuild, args.repeat)
-        print(
-            f"{len(d):>9} {t_faces * 1e3:>7.2f}ms {t_detect * 1e3:>7.2f}ms {len(moves):>6} "
-            f"{t_apply * 1e3:>7.3f}ms {t_rebuild * 1e3:>7.2f}ms   ({pick.kind.value})"
-        )
+        print(bench_one(target, args.seed, args.repeat))
 
 
 if __name__ == "__main__":

@@ -148,7 +148,8 @@ def _move_line(i: int, m) -> str:  # type: ignore[no-untyped-def]
     j = m.to_json()
     extra = []
     g = j["grasp"]
-    extra.append(f"grasp strand {g['strand'] + 1} edge {g['edge']}" + (f" ({g['which']})" if "which" in g else ""))
+    which = f" ({g['which']} segment)" if "which" in g else ""
+    extra.append(f"grasp strand {g['strand'] + 1} edge {g['edge']}{which}")
     if "turn" in j:
         extra.append(f"turn {j['turn']}")
     if "end" in j:
