@@ -70,9 +70,9 @@ def run_demo(out: Path, *, quiet: bool = False, name: str = "tangle") -> dict:
     def picture(diagram: Diagram, stem: str, title: str) -> None:
         path = out / f"{len(pictures):02d}-{stem}.svg"
         draw(diagram, path, title=title, signs=True)
-        pictures.append({"file": path.name, "title": title})
+        pictures.append({"file": path.name, "title": title, "code": fmt(diagram, "gauss")})
 
-    picture(d, "start", f"{name}: {fmt(d, 'gauss')}")
+    picture(d, "start", f"{name}: {len(d)} crossings")
 
     say("\n== moves, then untangling in the seed's order (b) R2, (a) R1, (d) end pull")
     steps = []
@@ -105,7 +105,7 @@ def run_demo(out: Path, *, quiet: bool = False, name: str = "tangle") -> dict:
             }
         )
         current = nxt
-        picture(current, f"after-{m.kind.value}", f"after {m.kind.value} {list(m.crossings)}: {len(current)} crossings")
+        picture(current, f"after-{m.kind.value}", f"{m.kind.value} {list(m.crossings)}: {len(current)} crossings")
     say(f"  untangled: {len(current)} crossings after {len(steps)} moves")
 
     say("\n== from a 3D curve: an open trefoil rope")
@@ -121,7 +121,7 @@ def run_demo(out: Path, *, quiet: bool = False, name: str = "tangle") -> dict:
     path = out / f"{len(pictures):02d}-from-curve.svg"
     lay = Layout.from_polylines(cd.diagram, [[p[:2] for p in pts]])
     draw(cd.diagram, path, geometry=lay, title="from a 3D curve", signs=True)
-    pictures.append({"file": path.name, "title": "from a 3D curve"})
+    pictures.append({"file": path.name, "title": "from a 3D curve", "code": fmt(cd.diagram, "gauss")})
 
     report = {
         "example": name,
@@ -135,8 +135,8 @@ def run_demo(out: Path, *, quiet: bool = False, name: str = "tangle") -> dict:
     }
     (out / "report.json").write_text(json.dumps(report, indent=2), encoding="utf-8")
     items = "\n".join(
-        f'<figure><img src="{html.escape(p["file"])}" width="420"><figcaption>{html.escape(p["title"])}'
-        "</figcaption></figure>"
+        f'<figure><img src="{html.escape(p["file"])}" width="420"><figcaption>{html.escape(p["title"])}<br>'
+        f"<code>{html.escape(p['code'])}</code></figcaption></figure>"
         for p in pictures
     )
     (out / "index.html").write_text(

@@ -7,7 +7,7 @@
 - JSON (:mod:`.jsonio`): schema ``knotcore.diagram/1``, everything a diagram holds.
 
 :func:`parse` reads any of them (telling which from the text), :func:`format` writes one by name.
-docs/notation-grammar.md gives the grammar of each.
+docs/notation.md gives the grammar of each.
 
 Examples
 --------

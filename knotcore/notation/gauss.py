@@ -3,7 +3,7 @@
 A Gauss code lists the passages of each strand from head to tail: ``O`` (over) or ``U`` (under), the
 crossing label, and optionally the crossing sign right after the label (``O1+``, as regina's signed Gauss
 code writes it, also without spaces: ``O1-U2-O3-U1-O2-U3-``). Signs are all-or-none. The grammar, with
-whitespace allowed between any two tokens (docs/notation-grammar.md has the full description)::
+whitespace allowed between any two tokens (docs/notation.md has the full description)::
 
     code     := strand ( "|" strand )*
     strand   := "(" passage* ")"                          a closed strand; "()" is an unknotted circle
