@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from knotcore.diagram import Diagram, End, Passage, Sign, Strand
 from knotcore.primitives import Move, find_moves, find_r1_creations, r1_creation, r2_creation
 
-__all__ = ["base_diagrams", "grown_diagrams", "moves_of", "fresh"]
+__all__ = ["base_diagrams", "grown_diagrams", "curve_diagrams", "diagrams", "moves_of", "fresh"]
 
 
 def fresh(d: Diagram) -> Diagram:
@@ -85,6 +85,31 @@ def grown_diagrams(
             m = draw(st.sampled_from(r3))
         d = m.result
     return fresh(d)
+
+
+@st.composite
+def curve_diagrams(draw: st.DrawFn, *, max_strands: int = 2, max_points: int = 14, closed: bool = True) -> Diagram:
+    """The signed diagram of random 3D walks (realizable by construction); shrinks toward short walks."""
+    import numpy as np
+
+    from knotcore.curve import from_curves
+
+    n = draw(st.integers(1, max_strands))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    strands, flags, ends = [], [], []
+    for _ in range(n):
+        k = draw(st.integers(2, max_points))
+        is_closed = closed and k >= 3 and draw(st.booleans())
+        strands.append(rng.normal(size=(k, 3)))
+        flags.append(is_closed)
+        ends.append(None if is_closed else (draw(st.sampled_from(list(End))), draw(st.sampled_from(list(End)))))
+    return from_curves(strands, closed=flags, ends=ends).diagram
+
+
+def diagrams(**kw: int) -> st.SearchStrategy[Diagram]:
+    """Valid signed diagrams: from random 3D curves or grown by random inverse moves."""
+    return st.one_of(curve_diagrams(), grown_diagrams(**kw))
 
 
 def _strand_of(d: Diagram, dart: int) -> int:
