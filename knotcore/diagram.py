@@ -457,25 +457,34 @@ class Diagram:
         return best_d
 
     def _rotations(self) -> list[Diagram]:
-        """Relabelled variants over every start of every closed strand (one when none is closed)."""
-        choices = [range(len(st)) if st.closed and len(st) else range(1) for st in self.strands]
+        """The relabelled rotations of the closed strands whose strands are least, strand by strand.
+
+        The canonical key orders strands lexicographically, and the labels a strand gets depend only on
+        the strands before it, so the least key is found strand by strand, keeping every tie.
+        """
+        partial: list[tuple[dict[int, int], tuple[Strand, ...]]] = [({}, ())]
+        for st in self.strands:
+            starts = range(len(st)) if st.closed and len(st) else range(1)
+            best: tuple | None = None
+            kept: list[tuple[dict[int, int], tuple[Strand, ...]]] = []
+            for order, done in partial:
+                for k in starts:
+                    new_order = dict(order)
+                    passages = []
+                    for p in st.passages[k:] + st.passages[:k]:
+                        label = new_order.setdefault(p.label, len(new_order) + 1)
+                        passages.append((label, p.over))
+                    key = tuple(passages)
+                    if best is None or key < best:
+                        best, kept = key, []
+                    if key == best:
+                        strand = Strand(tuple(Passage(a, o) for a, o in passages), st.closed, st.head, st.tail)
+                        kept.append((new_order, done + (strand,)))
+            partial = kept
         out = []
-        for starts in product(*choices):
-            strands = tuple(
-                Strand(st.passages[k:] + st.passages[:k], st.closed, st.head, st.tail) if k else st
-                for st, k in zip(self.strands, starts)
-            )
-            order: dict[int, int] = {}
-            for st in strands:
-                for p in st.passages:
-                    if p.label not in order:
-                        order[p.label] = len(order) + 1
-            relabelled = tuple(
-                Strand(tuple(Passage(order[p.label], p.over) for p in st.passages), st.closed, st.head, st.tail)
-                for st in strands
-            )
+        for order, strands in partial:
             signs = None if self._signs is None else {order[c]: v for c, v in self._signs.items()}
-            out.append(Diagram._trusted(relabelled, signs))
+            out.append(Diagram._trusted(strands, signs))
         return out
 
     def _canon_key(self) -> tuple:

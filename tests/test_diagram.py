@@ -99,3 +99,16 @@ def test_canonical_rotates_closed_strands():
     c = Diagram.from_gauss_words([[1, -2, 3, -1, 2, -3]])
     e = Diagram.from_gauss_words([[-2, 3, -1, 2, -3, 1]])
     assert c.canonical() != e.canonical()
+
+
+@given(grown_diagrams(), st.data())
+def test_canonical_form_ignores_where_closed_strands_start(d, data):
+    strands = []
+    for s_ in d.strands:
+        k = data.draw(st.integers(0, max(0, len(s_) - 1))) if s_.closed else 0
+        strands.append(Strand(s_.passages[k:] + s_.passages[:k], s_.closed, s_.head, s_.tail))
+    rotated = Diagram(strands, dict(d.signs))
+    assert rotated.canonical() == d.canonical()
+    assert rotated.canonical(strand_order=True, reversal=True, mirror=True) == d.canonical(
+        strand_order=True, reversal=True, mirror=True
+    )
