@@ -1,0 +1,51 @@
+"""Moves (a)-(c) keep the knot type of both closures; the end pull (d) is the only one that may not.
+
+Checked on the closed-up link (knotcore.closure picks the closing arcs so that the link is the same
+whatever R1-R3 did, also with several open strands), on each strand closed on its own, and on the
+linking numbers of the closures.
+"""
+
+from hypothesis import given
+from strategies import diagrams, fresh
+
+from knotcore.closure import over_closure, under_closure
+from knotcore.diagram import Diagram, Kind, Strand
+from knotcore.invariants import alexander, jones, linking_numbers
+from knotcore.planarity import is_planar
+from knotcore.primitives import MoveKind, find_moves
+
+
+def alone(d: Diagram, s: int) -> Diagram:
+    """Strand ``s`` with every other strand removed."""
+    st = d.strands[s]
+    keep = tuple(p for p in st.passages if d.kind(p.label) is Kind.SELF)
+    return Diagram([Strand(keep, st.closed, st.head, st.tail)], {p.label: d.sign(p.label) for p in keep})
+
+
+def type_invariants(d: Diagram) -> list:
+    out = [linking_numbers(d)]
+    for close in (over_closure, under_closure):
+        for s in range(d.n_strands):
+            c = close(alone(d, s))
+            out.append((alexander(c), jones(c)))
+        c = close(d)
+        out.append((alexander(c), jones(c), linking_numbers(c)))
+    return out
+
+
+@given(diagrams(max_steps=5))
+def test_r1_r2_r3_keep_both_closures_and_linking_numbers(d):
+    before = type_invariants(d)
+    for m in find_moves(d):
+        if m.kind is MoveKind.END:
+            continue
+        r = fresh(m.result)
+        assert is_planar(r)
+        assert type_invariants(r) == before, m
+
+
+@given(diagrams(max_steps=5))
+def test_end_pulls_keep_diagrams_planar(d):
+    for m in find_moves(d, ["END"]):
+        r = fresh(m.result)
+        assert len(r) == len(d) - 1 and is_planar(r)
