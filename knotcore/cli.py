@@ -15,8 +15,9 @@ JSON keys (``--json``):
   ``rule`` (``face``/``sequence``), ``grasp`` (``strand``, ``edge``, and ``which`` first/second for R2),
   ``turn`` (R1), ``end`` (END), ``inverse``, ``result`` (the Gauss code it produces).
 - ``apply``: ``move`` (as above) and ``code`` (the result).
-- ``invariants``: ``crossings``, ``writhe``, ``closure``, ``linking``, ``alexander`` (list of ints, lowest
-  power first), ``jones`` (``min_power``, ``coefficients``), and ``under_closure`` for open strands.
+- ``invariants``: ``crossings``, ``writhe``, ``drawn_linking`` (half the mutual signs of each pair, as
+  drawn), ``closure``, and of the closure ``linking``, ``alexander`` (list of ints, lowest power first),
+  ``jones`` (``min_power``, ``coefficients``); ``under_closure`` holds the same for the other closure.
 - ``from-curve``: ``code`` (signed Gauss code), ``crossings`` (per crossing ``label``, ``position``, ``sign``,
   ``over`` and ``under`` with ``strand``, ``segment``, ``arc_length``, ``z``, ``tangent``), ``lengths``.
 """
@@ -205,6 +206,10 @@ def _cmd_invariants(args: argparse.Namespace) -> int:
     lines = [
         f"crossings: {inv['crossings']}",
         f"writhe:    {inv['writhe']}",
+        *(
+            f"linking as drawn ({i['strands'][0] + 1},{i['strands'][1] + 1}): {i['value']}"
+            for i in inv["drawn_linking"]
+        ),
         f"closure:   {inv['closure']}",
     ]
 

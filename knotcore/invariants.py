@@ -46,6 +46,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Iterator
+from fractions import Fraction
 from itertools import combinations
 from typing import Any, TypedDict
 
@@ -62,6 +63,7 @@ __all__ = [
     "writhe",
     "linking_number",
     "linking_numbers",
+    "drawn_linking_numbers",
     "alexander",
     "kauffman_bracket",
     "jones",
@@ -110,6 +112,16 @@ def _mutual_sums(closed: Diagram) -> dict[tuple[int, int], int]:
             (a, _), (b, _) = closed.positions(c)
             sums[(min(a, b), max(a, b))] += int(v)
     return sums
+
+
+def drawn_linking_numbers(d: Diagram) -> dict[tuple[int, int], Fraction]:
+    """Half the sum of the signs of the mutual crossings of each pair of strands, on the diagram as drawn.
+
+    For two closed strands this is their linking number. With open strands it may be a half-integer;
+    it is still unchanged by R1-R3 and changes only when an end of one of the two strands is pulled
+    through (END), so a non-zero value for two ropes without free ends means they cannot be separated.
+    """
+    return {pair: Fraction(total, 2) for pair, total in _mutual_sums(realize(d)).items()}
 
 
 def linking_number(d: Diagram, a: int, b: int, *, closure: str = "over") -> int:
@@ -718,14 +730,20 @@ def _type_invariants(d: Diagram, closure: str) -> dict[str, Any]:
 def invariants(d: Diagram, *, closure: str = "over") -> dict[str, Any]:
     """All invariants as a JSON-friendly dict.
 
-    Keys: ``crossings`` and ``writhe`` (of the diagram as drawn), ``closure`` (the one used), and
+    Keys: ``crossings`` and ``writhe`` (of the diagram as drawn), ``drawn_linking`` (as
+    :func:`drawn_linking_numbers`, values as numbers: 1.5 for 3/2), ``closure`` (the one used), and
     ``linking``, ``alexander``, ``jones`` of the closure. When some strand is open, the same three for
     the other closure are added under ``under_closure`` (or ``over_closure`` when ``closure="under"``).
     """
     if closure not in _CLOSURES:
         raise KnotcoreError(f"closure must be 'over' or 'under', got {closure!r}")
     signed = realize(d)
-    out: dict[str, Any] = {"crossings": crossing_number(signed), "writhe": writhe(signed), "closure": closure}
+    out: dict[str, Any] = {"crossings": crossing_number(signed), "writhe": writhe(signed)}
+    out["drawn_linking"] = [
+        {"strands": [a, b], "value": int(v) if v.denominator == 1 else float(v)}
+        for (a, b), v in sorted(drawn_linking_numbers(signed).items())
+    ]
+    out["closure"] = closure
     out.update(_type_invariants(signed, closure))
     if any(not st.closed for st in signed.strands):
         other = "under" if closure == "over" else "over"

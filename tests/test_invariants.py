@@ -667,3 +667,16 @@ def test_alexander_and_jones_are_fast_enough():
 
 def test_signs_are_enums_after_closure():
     assert all(isinstance(v, Sign) for v in over_closure(TAIL_UNDER).signs.values())
+
+
+def test_drawn_linking_numbers_of_two_twisted_ropes_out_of_view():
+    from fractions import Fraction
+
+    from knotcore.invariants import drawn_linking_numbers, invariants
+    from knotcore.notation import parse_gauss
+
+    d = parse_gauss("... O1+ U2+ O3+ ... | ... U1+ O2+ U3+ U4+ O4+ ...")
+    assert drawn_linking_numbers(d) == {(0, 1): Fraction(3, 2)}
+    assert invariants(d)["drawn_linking"] == [{"strands": [0, 1], "value": 1.5}]
+    hopf = parse_gauss("(O1+ U2+) | (U1+ O2+)")
+    assert drawn_linking_numbers(hopf) == {(0, 1): 1}

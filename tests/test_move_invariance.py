@@ -10,7 +10,7 @@ from strategies import diagrams, fresh
 
 from knotcore.closure import over_closure, under_closure
 from knotcore.diagram import Diagram, Kind, Strand
-from knotcore.invariants import alexander, jones, linking_numbers
+from knotcore.invariants import alexander, drawn_linking_numbers, jones, linking_numbers
 from knotcore.planarity import is_planar
 from knotcore.primitives import MoveKind, find_moves
 
@@ -23,7 +23,7 @@ def alone(d: Diagram, s: int) -> Diagram:
 
 
 def type_invariants(d: Diagram) -> list:
-    out = [linking_numbers(d)]
+    out = [linking_numbers(d), drawn_linking_numbers(d)]
     for close in (over_closure, under_closure):
         for s in range(d.n_strands):
             c = close(alone(d, s))
