@@ -417,6 +417,11 @@ def to_svg(
                 if n_placed:
                     apart = np.hypot(*(cands[:, None, :] - placed_at[None, :n_placed]).transpose(2, 0, 1))
                     free = np.minimum(free, (apart - placed_r[None, :n_placed]).min(axis=1))
+                # the picture's edges count as obstacles too: a label must not be cut off
+                inside = np.minimum.reduce(
+                    [cands[:, 0], width - cands[:, 0], cands[:, 1] - title_h, height - cands[:, 1]]
+                )
+                free = np.minimum(free, inside)
                 score = np.minimum(free - radius, 0.0) * 10.0 + np.minimum(free - radius, fs)
                 score -= 0.2 * radius * np.array([k for _i, k in which])
                 score[[m for m, (i, _k) in enumerate(which) if i in used]] = -np.inf

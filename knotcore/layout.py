@@ -1,26 +1,33 @@
-"""Planar layouts of diagrams: smooth strands drawn from a circle packing of the combinatorial map.
+"""Planar layouts of diagrams: a circle packing of the combinatorial map, relaxed, drawn as smooth strands.
 
 :func:`layout` turns a diagram into 2D polylines (one per strand, y up) whose only intersections are the
 diagram's crossings, one transversal intersection each, with the cyclic order (and so the sign) that the
 map says. The method, per connected component:
 
 1. Subdivide every edge of the map (crossings and ends are its vertices) so that no loops or multiple
-   edges remain, and add a centre vertex to every face. Where a face's boundary walk repeats a vertex
-   (it holds a dangling end, or touches a cut vertex) the corner at each repeat is cut off by a new
-   vertex first. The result is a triangulation of the sphere with no loops or multiple edges.
-2. Pack it with circles (Koebe-Andreev-Thurston): tangent circles for adjacent vertices. Newton's method
-   on the log-radii (the angle-sum equations are the gradient of a concave function; each step is a
-   conjugate-gradient solve) with one triangle held fixed; the circles are laid out triangle by
-   triangle, and an inversion makes the centre circle of the outer face (one holding an out-of-view end
-   if any, else the one with most edges) the outside of the unit disk. Disk automorphisms centre it.
-3. Draw each strand through the circles of its vertices: inside every circle, the arc orthogonal to that
-   circle from one tangency point to the next (a hyperbolic geodesic of the disk). Arcs meet their
-   neighbours at the tangency points with a common tangent, circles have disjoint insides, and in a
-   crossing's circle the two geodesics cross once (straight chords as the fallback): this drawing is
-   planar by construction. Out-of-view ends on the outer face then leave the disk in a short curve.
-4. Smooth the strands (a twiced Gaussian along each strand, ends held) and keep the result only where
-   an exact intersection check finds every crossing once, transversal, with its sign, and nothing else;
-   near any stray intersection the smoothing is backed off, and the unsmoothed drawing is the fallback.
+   edges remain (a loop, the edge of an R1 kink, gets five new vertices, so that the kink has room).
+   Triangulate every face: a strip of triangles from its boundary walk (which may visit a vertex twice,
+   at a dangling end or a cut vertex) to a new simple cycle, then cycles six shorter each, as in a
+   hexagonal grid, then a centre vertex. With about six neighbours per vertex everywhere the packing's
+   circles come out of comparable size, also next to ends and along dangling pieces of strand. The
+   outer face is one that holds an out-of-view end if any, else the one with most edges.
+2. Pack the triangulation with circles (Koebe-Andreev-Thurston): tangent circles for adjacent vertices.
+   Newton's method on the log-radii (the angle-sum equations are the gradient of a concave function;
+   each step is a conjugate-gradient solve) with one triangle held fixed; the circles are laid out
+   triangle by triangle, an inversion makes the outer face's centre circle the outside of the unit disk,
+   and disk automorphisms centre the strands. The circles' centres, joined along the strands, are a
+   straight-line plane graph of the strands: their crossings are its degree-four nodes.
+3. Relax that graph with forces (springs, repulsion between nodes and between nodes and edges, straight
+   strands, right angles at crossings, out-of-view ends pushed out), in the manner of ImPrEd: every step
+   is checked exactly for a node passing through an edge and shortened where one would, so the graph
+   stays plane with the same embedding. Crossings get comparable room, kinks open into loops, tiny
+   regions grow and huge ones shrink (a node's step is a fraction of its own edges' length).
+4. Draw: out-of-view ends in the outer face go on straight to the frame of the picture where their way
+   is free; at each crossing the four edges are cut at one distance and joined by two chords of that
+   circle, which cross once; the strands are resampled evenly, smoothed (a twiced Gaussian along each
+   strand, ends held) and kept only where an exact intersection check finds every crossing once,
+   transversal, with its sign, and nothing else; near any stray intersection the smoothing is backed
+   off, and the unsmoothed drawing, plane by construction, is the fallback.
 
 Components sit side by side; a strand with no crossings is drawn as a circle (closed) or a gentle arc.
 
@@ -57,6 +64,26 @@ if TYPE_CHECKING:
 __all__ = ["Passing", "CrossingPlace", "EndPlace", "Layout", "layout", "find_intersections"]
 
 _TWO_PI = 2.0 * math.pi
+# the complex that is packed
+_SUBDIVISIONS = 2  # strand vertices added on each edge by default, up to 60 crossings (then 1)
+_END_CAP = 3  # new vertices facing an end in the strip around its face: room for the end
+# the relaxation, in median edge lengths of the packing's strand graph
+_REST = (0.8, 1.5)  # edges are pulled towards their length in the packing, clamped to this range
+_REACH = 1.3  # nodes closer than this repel
+_EDGE_REACH = 0.8  # nodes and edges closer than this repel
+_ANGLE = 0.5  # how hard the edges at a crossing turn apart where closer than a right angle
+_OUTWARD = 0.25  # the push outwards on out-of-view ends in the outer face
+_T0 = 0.15  # a node's step is at most this fraction of its size, cooling to 0.03 at the end
+_LONG = 0.5  # a node's size: the lengths of its shortest and longest edge, geometrically averaged
+_EPOCHS = 20  # epochs, plus _PER_OCTAVE for each factor 2 between the longest and the shortest edge
+_PER_OCTAVE = 1.0
+_COOL = 12  # the last epochs cool
+_STEPS = 2  # steps per epoch (the pairs that may meet in an epoch are found at its start)
+_STOP = 2e-3  # done when no node moves more than this fraction of its size in an epoch
+_BRUTE = 60_000  # pair searches over at most this many pairs try them all
+# the drawing
+_UNIT = 0.3  # the median edge length of the relaxed graph, in layout units
+_SPACING = 0.125  # the distance of the polylines' points, in edge lengths
 
 
 @dataclass(frozen=True, slots=True)
@@ -464,6 +491,7 @@ class _Complex:
     over_in: dict[int, tuple[int, int]]  # label -> (strand, index in path) of the over passage
     under_in: dict[int, tuple[int, int]]
     end_vertex: dict[tuple[int, str], int]
+    outer_ends: set[int]  # the end vertices in the outer face
 
 
 def _build_complex(diagram: Diagram, comp: list[int], subdivisions: int) -> _Complex:
@@ -479,6 +507,7 @@ def _build_complex(diagram: Diagram, comp: list[int], subdivisions: int) -> _Com
     for e in end_darts:
         vid[("e", e)] = len(vid)
     n = len(vid)
+    end_verts = {vid[("e", e)] for e in end_darts}
 
     def vert(d: int) -> int:
         return vid[("x", d >> 2)] if d >= 0 else vid[("e", d)]
@@ -487,7 +516,7 @@ def _build_complex(diagram: Diagram, comp: list[int], subdivisions: int) -> _Com
     sub: dict[int, list[int]] = {}
     for d in darts:
         if _is_from(d):
-            m = subdivisions if vert(d) != vert(twin[d]) else max(subdivisions, 2)
+            m = subdivisions if vert(d) != vert(twin[d]) else max(subdivisions, 5)
             sub[d] = list(range(n, n + m))
             n += m
 
@@ -511,29 +540,42 @@ def _build_complex(diagram: Diagram, comp: list[int], subdivisions: int) -> _Com
     triangles: list[tuple[int, int, int]] = []  # built with the face on the right (clockwise), flipped below
 
     def fill(walk: list[int]) -> int:
-        """Triangulate a face from its boundary walk; returns its centre vertex."""
+        """Triangulate a face from its boundary walk; returns its centre vertex.
+
+        A strip of triangles joins the walk to a new cycle (one new vertex facing each vertex of the walk,
+        ``_END_CAP`` facing an end): a walk that visits a vertex twice (a dangling end, a cut vertex)
+        needs no special care, the new cycle is simple. Then cycles six shorter each, as in a hexagonal
+        grid, and a centre vertex: with about six neighbours everywhere the circles of the packing come
+        out of comparable size, also along dangling pieces of strand, instead of shrinking
+        exponentially where a face's centre would have dozens of neighbours."""
         nonlocal n
-        size = len(walk)
-        walk = list(walk)
-        # cut off the corners at repeated vertices (cut vertices, the edges to dangling ends) until the
-        # boundary is a simple cycle: corner w[i] between a and b gets a new vertex q, triangles a w q and
-        # w b q, and q takes its place on the boundary
-        count: dict[int, int] = {}
+        slots = []
         for v in walk:
-            count[v] = count.get(v, 0) + 1
-        for i in range(size):
-            v = walk[i]
-            if count[v] > 1:
-                a, b = walk[i - 1], walk[(i + 1) % size]
-                triangles.append((a, v, n))
-                triangles.append((v, b, n))
-                walk[i] = n
-                count[v] -= 1
-                n += 1
+            w = _END_CAP if v in end_verts else 1
+            slots.append(list(range(n, n + w)))
+            n += w
+        for i, v in enumerate(walk):
+            j = (i + 1) % len(walk)
+            g = slots[j][0]
+            triangles.append((v, walk[j], g))
+            triangles.append((v, g, slots[i][-1]))
+            triangles.extend((v, slots[i][k + 1], slots[i][k]) for k in range(len(slots[i]) - 1))
+        ring = [v for slot in slots for v in slot]
+        while len(ring) > 12:
+            p, q = len(ring), len(ring) - 6
+            inner = list(range(n, n + q))
+            n += q
+            at = [i * q // p for i in range(p + 1)]
+            for i in range(p):
+                b0, b1 = inner[at[i] % q], inner[at[i + 1] % q]
+                triangles.append((ring[i], ring[(i + 1) % p], b1))
+                if b1 != b0:
+                    triangles.append((ring[i], b1, b0))
+            ring = inner
         centre = n
         n += 1
-        for i in range(size):
-            triangles.append((walk[i], walk[(i + 1) % size], centre))
+        for i in range(len(ring)):
+            triangles.append((ring[i], ring[(i + 1) % len(ring)], centre))
         return centre
 
     for f in face_ids:
@@ -577,7 +619,8 @@ def _build_complex(diagram: Diagram, comp: list[int], subdivisions: int) -> _Com
             end_vertex[(s, "tail")] = seq[-1]
         paths[s] = seq
     crossing_vertex = {c: vid[("x", c)] for c in labels}
-    return _Complex(n, triangles, outer, paths, closed, crossing_vertex, over_in, under_in, end_vertex)
+    outer_ends = {vid[("e", e)] for e in end_darts if faces.face_of[e] == outer_face}
+    return _Complex(n, triangles, outer, paths, closed, crossing_vertex, over_in, under_in, end_vertex, outer_ends)
 
 
 def _angles(u: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -743,9 +786,9 @@ def _packed_circles(cx: _Complex) -> tuple[np.ndarray, np.ndarray]:
     zc = np.conj(d) / den * big
     rc = r / np.abs(den) * big
     zc[cx.outer], rc[cx.outer] = 0.0, 1.0
-    # centre the crossings with disk automorphisms (the conformal barycentre of their circles)
+    # centre the strands with disk automorphisms (the conformal barycentre of their circles)
     on_strands = np.array(sorted({v for seq in cx.paths.values() for v in seq}))
-    focus = np.array(sorted(cx.crossing_vertex.values())) if len(cx.crossing_vertex) > 1 else on_strands
+    focus = on_strands
     inner = np.ones(cx.n, dtype=bool)
     inner[cx.outer] = False
     for _ in range(40):
@@ -753,18 +796,6 @@ def _packed_circles(cx: _Complex) -> tuple[np.ndarray, np.ndarray]:
         if abs(m) < 1e-6:
             break
         zc[inner], rc[inner] = _mobius_circles(zc[inner], rc[inner], m)
-    # then towards the automorphism that makes the crossing circles largest (in geometric mean)
-    for step in (0.4, 0.2, 0.1, 0.05, 0.025):
-        for _ in range(12):
-            best, best_a = float(np.log(rc[focus]).mean()), 0j
-            for k in range(8):
-                a = step * complex(math.cos(k * math.pi / 4), math.sin(k * math.pi / 4))
-                score = float(np.log(_mobius_circles(zc[focus], rc[focus], a)[1]).mean())
-                if score > best + 1e-9:
-                    best, best_a = score, a
-            if best_a == 0:
-                break
-            zc[inner], rc[inner] = _mobius_circles(zc[inner], rc[inner], best_a)
     # principal axis horizontal
     pts = zc[on_strands]
     cov = np.cov(np.stack([pts.real, pts.imag]))
@@ -775,48 +806,434 @@ def _packed_circles(cx: _Complex) -> tuple[np.ndarray, np.ndarray]:
 
 
 # --------------------------------------------------------------------------------------------------
-# strands through the circles
+# the strands as a plane graph, relaxed
 
 
-def _geodesic(c: complex, rad: float, a: complex, b: complex, spacing: float) -> np.ndarray:
-    """Points about ``spacing`` apart on the arc inside circle (c, rad) orthogonal to it, from boundary
-    point a to boundary point b (a diameter when they are opposite)."""
-    ta, tb = np.angle(a - c), np.angle(b - c)
-    delta = (tb - ta + math.pi) % _TWO_PI - math.pi
-    if abs(delta) > math.pi - 0.02 or abs(delta) < 1e-9:
-        return _line(a, b, spacing)
-    mid = ta + 0.5 * delta
-    centre = c + rad / math.cos(0.5 * delta) * complex(math.cos(mid), math.sin(mid))
-    pa, pb = np.angle(a - centre), np.angle(b - centre)
-    sweep = (pb - pa + math.pi) % _TWO_PI - math.pi
-    radius = abs(a - centre)
-    m = 2 + math.ceil(max(abs(sweep) / (math.pi / 24), abs(sweep) * radius / spacing))
-    angles = pa + sweep * np.linspace(0.0, 1.0, m)
-    out = centre + radius * np.exp(1j * angles)
-    out[0], out[-1] = a, b
-    return out
+@dataclass
+class _Graph:
+    """The strands of one component as a straight-line plane graph: its nodes are the strand vertices of
+    the complex (crossings, subdivisions, ends), its edges the pieces of strand between them."""
+
+    pos: np.ndarray  # (V, 2) node positions
+    edges: np.ndarray  # (E, 2) node pairs
+    bends: np.ndarray  # (B, 3) consecutive nodes (before, at, after) along a strand
+    crossings: np.ndarray  # (C, 5) per crossing: over before, crossing, over after, under before, under after
+    labels: list[int]  # the crossing of each row of ``crossings``
+    paths: dict[int, list[int]]  # strand -> nodes along it (cyclic for closed strands)
+    closed: dict[int, bool]
+    ends: dict[tuple[int, str], int]  # (strand, "head" | "tail") -> node
+    leaving: list[int]  # nodes of out-of-view ends in the outer face: they leave the picture
 
 
-def _line(a: complex, b: complex, spacing: float) -> np.ndarray:
-    """Points about ``spacing`` apart on the segment from a to b."""
-    m = 2 + math.ceil(abs(b - a) / spacing)
-    out = a + (b - a) * np.linspace(0.0, 1.0, m)
-    out[0], out[-1] = a, b
-    return out
+def _strand_graph(cx: _Complex, zc: np.ndarray, strands: tuple) -> _Graph:
+    """The strands of the complex as a plane graph, each node at the centre ``zc`` of its circle."""
+    verts = sorted({v for seq in cx.paths.values() for v in seq})
+    node = {v: i for i, v in enumerate(verts)}
+    pos = np.stack([zc[verts].real, zc[verts].imag], axis=1)
+    edges: set[tuple[int, int]] = set()
+    bends = []
+    paths = {}
+    for s, seq in cx.paths.items():
+        p = [node[v] for v in seq]
+        paths[s] = p
+        m = len(p)
+        for i in range(m if cx.closed[s] else m - 1):
+            a, b = p[i], p[(i + 1) % m]
+            edges.add((min(a, b), max(a, b)))
+        for i in range(0 if cx.closed[s] else 1, m if cx.closed[s] else m - 1):
+            bends.append((p[i - 1], p[i], p[(i + 1) % m]))
+    labels = sorted(cx.crossing_vertex)
+    rows = []
+    for c in labels:
+        row = []
+        for s, i in (cx.over_in[c], cx.under_in[c]):
+            p = paths[s]
+            row.append((p[i - 1], p[i], p[(i + 1) % len(p)]))
+        (a, x, b), (c_, _x, d) = row
+        rows.append((a, x, b, c_, d))
+    ends = {key: node[v] for key, v in cx.end_vertex.items()}
+    leaving = [
+        node[v]
+        for (s, which), v in cx.end_vertex.items()
+        if v in cx.outer_ends
+        and _end_kind(strands, head_dart(s) if which == "head" else tail_dart(s)) is End.OUT_OF_VIEW
+    ]
+    return _Graph(
+        pos,
+        np.array(sorted(edges), dtype=np.int64).reshape(-1, 2),
+        np.array(bends, dtype=np.int64).reshape(-1, 3),
+        np.array(rows, dtype=np.int64).reshape(-1, 5),
+        labels,
+        paths,
+        dict(cx.closed),
+        ends,
+        leaving,
+    )
 
 
-def _segment_hits(p: np.ndarray, q: np.ndarray) -> list[tuple[int, float, int, float]]:
-    """Proper intersections between two polylines (complex points): (segment of p, t, segment of q, u)."""
-    a0, a1 = p[:-1, None], p[1:, None]
-    b0, b1 = q[None, :-1], q[None, 1:]
-    r, s, w = a1 - a0, b1 - b0, b0 - a0
-    den = r.real * s.imag - r.imag * s.real
+def _close_pairs(pts: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs of points closer than ``radius``, each unordered pair once (a grid of ``radius`` cells)."""
+    n = len(pts)
+    none = np.zeros(0, dtype=np.int64)
+    if n < 2:
+        return none, none
+    if n * n <= _BRUTE // 4:
+        i, j = np.triu_indices(n, 1)
+        d = pts[i] - pts[j]
+        keep = (d * d).sum(axis=1) < radius * radius
+        return i[keep], j[keep]
+    cell = np.floor((pts - pts.min(axis=0)) / radius).astype(np.int64)
+    ny = int(cell[:, 1].max()) + 3
+    key = (cell[:, 0] + 1) * ny + (cell[:, 1] + 1)
+    order = np.argsort(key, kind="stable")
+    skey = key[order]
+    out_i, out_j = [none], [none]
+    for dx, dy in ((0, 0), (1, -1), (1, 0), (1, 1), (0, 1)):
+        target = skey + dx * ny + dy
+        hi = np.searchsorted(skey, target, "right")
+        lo = np.arange(1, n + 1) if dx == dy == 0 else np.searchsorted(skey, target, "left")
+        count = np.maximum(hi - lo, 0)
+        total = int(count.sum())
+        if total == 0:
+            continue
+        a = np.repeat(np.arange(n), count)
+        b = lo[a] + np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+        i, j = order[a], order[b]
+        d = pts[i] - pts[j]
+        keep = (d * d).sum(axis=1) < radius * radius
+        out_i.append(i[keep])
+        out_j.append(j[keep])
+    return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
+    return np.hypot(*(p - a - t[:, None] * ab).T)
+
+
+def _pairs_between(a: np.ndarray, b: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs (i, j) with ``a[i]`` closer than ``radius`` to ``b[j]`` (a grid of ``radius`` cells)."""
+    none = np.zeros(0, dtype=np.int64)
+    if len(a) == 0 or len(b) == 0:
+        return none, none
+    origin = np.minimum(a.min(axis=0), b.min(axis=0))
+    ca = np.floor((a - origin) / radius).astype(np.int64)
+    cb = np.floor((b - origin) / radius).astype(np.int64)
+    ny = int(max(ca[:, 1].max(), cb[:, 1].max())) + 3
+    order = np.argsort((cb[:, 0] + 1) * ny + (cb[:, 1] + 1), kind="stable")
+    skey = ((cb[:, 0] + 1) * ny + (cb[:, 1] + 1))[order]
+    key = (ca[:, 0] + 1) * ny + (ca[:, 1] + 1)
+    out_i, out_j = [none], [none]
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            target = key + dx * ny + dy
+            lo = np.searchsorted(skey, target, "left")
+            count = np.searchsorted(skey, target, "right") - lo
+            total = int(count.sum())
+            if total == 0:
+                continue
+            i = np.repeat(np.arange(len(a)), count)
+            j = order[lo[i] + np.arange(total) - np.repeat(np.cumsum(count) - count, count)]
+            d = a[i] - b[j]
+            keep = (d * d).sum(axis=1) < radius * radius
+            out_i.append(i[keep])
+            out_j.append(j[keep])
+    return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _proxies(a: np.ndarray, b: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points along the segments a[k]-b[k] at most ``spacing`` apart (and from the ends), with their segment."""
+    m = np.maximum(np.ceil(np.hypot(*(b - a).T) / spacing).astype(np.int64), 1)
+    of = np.repeat(np.arange(len(a)), m)
+    k = np.arange(int(m.sum())) - np.repeat(np.cumsum(m) - m, m)
+    return a[of] + ((k + 0.5) / m[of])[:, None] * (b - a)[of], of
+
+
+def _clearances(pos: np.ndarray, edges: np.ndarray, start: float) -> np.ndarray:
+    """Per node, the distance to the nearest edge not incident to it, exact at every scale: the search
+    radius r grows fourfold from ``start`` until every node has found an edge within r (an edge within r
+    of a point has a proxy point within 1.25 r of it when its proxies are at most r / 2 apart)."""
+    n = len(pos)
+    a, b = pos[edges[:, 0]], pos[edges[:, 1]]
+    own = np.full(n, np.inf)
+    span = float(np.ptp(pos, axis=0).max()) or 1.0
+    r = start
+    todo = np.arange(n)
+    while len(todo):
+        pts, of = _proxies(a, b, 0.5 * r)
+        i, j = _pairs_between(pos[todo], pts, 1.25 * r)
+        v, e = todo[i], of[j]
+        keep = (edges[e, 0] != v) & (edges[e, 1] != v)
+        v, e = v[keep], e[keep]
+        np.minimum.at(own, v, _point_segment_distance(pos[v], a[e], b[e]))
+        todo = np.flatnonzero(own >= r)
+        if r > 2.0 * span:
+            break
+        r *= 4.0
+    return np.minimum(own, r)
+
+
+def _near_pairs(pos: np.ndarray, edges: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs (node, edge not incident to it) closer than the largest ``reach`` of the three nodes, and
+    maybe some more, some maybe twice. Small graphs: all pairs. Else level by level, the search radius r
+    growing fourfold: a node looks at the edges of its own level or below, an edge at all nodes (its
+    proxies are at most r / 2 apart)."""
+    n = len(pos)
+    e0, e1 = edges[:, 0], edges[:, 1]
+    if n * len(edges) <= _BRUTE:
+        v, e = np.divmod(np.arange(n * len(edges)), len(edges))
+        keep = (e0[e] != v) & (e1[e] != v)
+        v, e = v[keep], e[keep]
+        d = _point_segment_distance(pos[v], pos[e0[e]], pos[e1[e]])
+        keep = d < np.maximum(reach[v], np.maximum(reach[e0[e]], reach[e1[e]]))
+        return v[keep], e[keep]
+    base = float(max(reach.min(), 1e-300))
+    level_v = np.maximum(np.ceil(np.log(reach / base) / math.log(4.0) - 1e-9), 0).astype(np.int64)
+    level_e = np.maximum(level_v[e0], level_v[e1])
+    a, b = pos[e0], pos[e1]
+    everything = np.arange(n)
+    out_v, out_e = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    for k in np.unique(np.concatenate([level_v, level_e])).tolist():
+        r = base * 4.0**k
+        for nodes, es in (
+            (np.flatnonzero(level_v == k), np.flatnonzero(level_e <= k)),
+            (everything, np.flatnonzero(level_e == k)),
+        ):
+            if len(nodes) == 0 or len(es) == 0:
+                continue
+            pts, of = _proxies(a[es], b[es], 0.5 * r)
+            i, j = _pairs_between(pos[nodes], pts, 1.25 * r)
+            v, e = nodes[i], es[of[j]]
+            keep = (e0[e] != v) & (e1[e] != v)
+            out_v.append(v[keep])
+            out_e.append(e[keep])
+    return np.concatenate(out_v), np.concatenate(out_e)
+
+
+def _cross2(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    return p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]
+
+
+def _collisions(pos: np.ndarray, step: np.ndarray, edges: np.ndarray, v: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """Which pairs (node v, edge e) meet while every node moves straight by ``step``, or end up closer than
+    half their distance. The node lies on the edge's line where the quadratic
+    cross(a(t) - u(t), b(t) - u(t)) vanishes; it meets the edge if it is then between the edge's ends."""
+    e0, e1 = edges[e, 0], edges[e, 1]
+    p0, q0 = pos[e0] - pos[v], pos[e1] - pos[v]
+    p1, q1 = step[e0] - step[v], step[e1] - step[v]
+    c = _cross2(p0, q0)
+    b = _cross2(p0, q1) + _cross2(p1, q0)
+    a = _cross2(p1, q1)
+    size = np.maximum(np.abs(a) + np.abs(b) + np.abs(c), 1e-300)
+    quadratic = np.abs(a) > 1e-12 * size
+    disc = b * b - 4.0 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = (w.real * s.imag - w.imag * s.real) / den
-        u = (w.real * r.imag - w.imag * r.real) / den
-    hit = (den != 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    ii, jj = np.nonzero(hit)
-    return [(int(i), float(t[i, j]), int(j), float(u[i, j])) for i, j in zip(ii, jj)]
+        # the two roots of a t^2 + b t + c, computed stably, or the root of b t + c
+        half = -0.5 * (b + np.where(b >= 0.0, root, -root))
+        t1 = np.where(quadratic, half / a, -c / b)
+        t2 = np.where(quadratic, c / half, np.nan)
+    # on the edge's line all along (no relative motion across it): meeting if between its ends
+    pq0 = q0 - p0
+    s0 = -(p0 * pq0).sum(axis=1) / np.maximum((pq0 * pq0).sum(axis=1), 1e-300)
+    hit = (a == 0.0) & (b == 0.0) & (c == 0.0) & (s0 >= -1e-9) & (s0 <= 1.0 + 1e-9)
+    for t in (t1, t2):
+        ok = np.isfinite(t) & (t >= -1e-9) & (t <= 1.0 + 1e-9) & ((disc >= 0.0) | ~quadratic)
+        tt = np.clip(np.where(ok, t, 0.0), 0.0, 1.0)[:, None]
+        p, q = p0 + tt * p1, q0 + tt * q1
+        pq = q - p
+        s = -(p * pq).sum(axis=1) / np.maximum((pq * pq).sum(axis=1), 1e-300)
+        hit |= ok & (s >= -1e-9) & (s <= 1.0 + 1e-9)
+    before = _point_segment_distance(pos[v], pos[e0], pos[e1])
+    after = _point_segment_distance(pos[v] + step[v], pos[e0] + step[e0], pos[e1] + step[e1])
+    return hit | (after < 0.5 * before)
+
+
+def _bincount2(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    return np.stack([np.bincount(index, values[:, 0], n), np.bincount(index, values[:, 1], n)], axis=1)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.hypot(*v.T), 1e-12)[:, None]
+
+
+def _relax(g: _Graph, *, steps: int = _STEPS) -> np.ndarray:
+    """Node positions after a planarity-preserving force-directed relaxation (in the manner of ImPrEd),
+    in units of the median edge length.
+
+    Forces: springs towards each edge's length in the packing, clamped to ``_REST`` (tiny features grow,
+    long edges shorten), repulsion between nodes closer than ``_REACH`` (not between an edge's ends, nor
+    between the over and the under neighbours of a crossing) and between nodes and edges closer than
+    ``_EDGE_REACH``, a pull of each node towards the midpoint of its neighbours along the strand, a turn
+    apart of the edges at a crossing that are closer than a right angle, and a push outwards on
+    out-of-view ends in the outer face. A node's step is at most a fraction of its size (its edges'
+    lengths), so that features of any size grow or shrink geometrically.
+
+    Planarity: every step is checked exactly for a node passing through an edge (:func:`_collisions`, on
+    the pairs :func:`_near_pairs` finds close enough to meet in the epoch), and the steps of the nodes of
+    such pairs are halved until none does. Two segments that come to intersect touch first with an end of
+    one on the other, so no intersection appears, and the rotation at every node (with it the embedding,
+    the faces and the crossing signs) stays as it was.
+    """
+    pos = g.pos.copy()
+    n = len(pos)
+    e0, e1 = g.edges[:, 0], g.edges[:, 1]
+    length = np.hypot(*(pos[e1] - pos[e0]).T)
+    unit = float(np.median(length))
+    pos /= unit
+    rest = np.clip(length / unit, *_REST)
+    # pairs that do not repel: the ends of an edge, and a crossing's over and under neighbours
+    xa, xx, xb, xc, xd = g.crossings.T
+    quiet = [np.minimum(e0, e1) * n + np.maximum(e0, e1)]
+    for u in (xa, xb):
+        for w in (xc, xd):
+            quiet.append(np.minimum(u, w) * n + np.maximum(u, w))
+    quiet_keys = np.unique(np.concatenate(quiet))
+    b0, b1, b2 = g.bends.T
+    leaving = np.array(g.leaving, dtype=np.int64)
+    temperature = _T0
+    # features far apart in size need more epochs to grow or shrink
+    spread = math.log2(max(float(length.max() / max(length.min(), 1e-300)), 1.0))
+    epochs = int(min(_EPOCHS + _PER_OCTAVE * spread, 3 * _EPOCHS))
+    for epoch in range(epochs):
+        ln = np.hypot(*(pos[e1] - pos[e0]).T)
+        short, long = np.full(n, np.inf), np.zeros(n)
+        np.minimum.at(short, e0, ln)
+        np.minimum.at(short, e1, ln)
+        np.maximum.at(long, e0, ln)
+        np.maximum.at(long, e1, ln)
+        scale = short ** (1.0 - _LONG) * long**_LONG
+        limit = temperature * scale
+        # the pairs that may meet within the epoch (each node moves at most steps * limit), and the
+        # pairs close enough to repel
+        cv, ce = _near_pairs(pos, g.edges, np.maximum(2.0 * steps * limit, _EDGE_REACH))
+        apart = _point_segment_distance(pos[cv], pos[e0[ce]], pos[e1[ce]])
+        key = np.unique(cv[apart < _EDGE_REACH] * len(e0) + ce[apart < _EDGE_REACH])
+        nv, ne = key // len(e0), key % len(e0)
+        pi, pj = _close_pairs(pos, _REACH + 1.0)
+        key = np.minimum(pi, pj) * n + np.maximum(pi, pj)
+        at = np.minimum(np.searchsorted(quiet_keys, key), len(quiet_keys) - 1)
+        loud = quiet_keys[at] != key
+        pi, pj = pi[loud], pj[loud]
+        start = pos.copy()
+        for _step in range(steps):
+            # every force term as (node, vector) rows, summed per node at the end
+            at_list, push = [], []
+            d = pos[e1] - pos[e0]
+            ln = np.maximum(np.hypot(*d.T), 1e-300)
+            f = ((ln - rest) / ln)[:, None] * d  # springs
+            at_list += [e0, e1]
+            push += [f, -f]
+            d = pos[pj] - pos[pi]
+            ln = np.maximum(np.hypot(*d.T), 1e-300)
+            f = (0.5 * np.maximum(1.0 / ln - 1.0 / _REACH, 0.0) / ln)[:, None] * d  # node repulsion
+            at_list += [pj, pi]
+            push += [f, -f]
+            at_list.append(b1)  # towards the midpoint of the neighbours along the strand
+            push.append(0.5 * (0.5 * (pos[b0] + pos[b2]) - pos[b1]))
+            ea, eb = pos[e0[ne]], pos[e1[ne]]  # nodes and the edges near them push each other apart
+            ab = eb - ea
+            t = np.clip(((pos[nv] - ea) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
+            d = pos[nv] - ea - t[:, None] * ab
+            ln = np.maximum(np.hypot(*d.T), 1e-300)
+            f = (0.3 * np.maximum(1.0 / ln - 1.0 / _EDGE_REACH, 0.0) / ln)[:, None] * d
+            at_list += [nv, e0[ne], e1[ne]]
+            push += [f, -(1.0 - t)[:, None] * f, -t[:, None] * f]
+            if len(xx):  # the four edges at a crossing turn apart where they are closer than a right angle
+                rays = np.stack([pos[q] - pos[xx] for q in (xa, xc, xb, xd)], axis=1)  # (C, 4, 2)
+                angle = np.arctan2(rays[..., 1], rays[..., 0])
+                order = np.argsort(angle, axis=1)
+                turn = np.take_along_axis(angle, order, axis=1)
+                gap = (np.roll(turn, -1, axis=1) - turn) % _TWO_PI
+                lack = _ANGLE * np.maximum(0.5 * math.pi - gap, 0.0)  # between ray k and the next one
+                spin = np.roll(lack, 1, axis=1) - lack  # counter-clockwise for the later ray of a gap
+                ends = np.take_along_axis(np.stack([xa, xc, xb, xd], axis=1), order, axis=1)
+                sorted_rays = np.take_along_axis(rays, order[..., None], axis=1)
+                normal = np.stack([-sorted_rays[..., 1], sorted_rays[..., 0]], axis=-1)
+                at_list.append(ends.ravel())
+                push.append((spin[..., None] * normal).reshape(-1, 2))
+            if len(leaving):
+                at_list.append(leaving)
+                push.append(_OUTWARD * _unit(pos[leaving] - pos.mean(axis=0)))
+            force = _bincount2(np.concatenate(at_list), np.concatenate(push), n)
+            step = 0.2 * force
+            size = np.maximum(np.hypot(*step.T), 1e-300)
+            step *= np.minimum(1.0, limit / size)[:, None]
+            # no node may pass through an edge: halve the steps of the nodes of pairs that would meet
+            # (a pair whose distance, less what its nodes moved so far, exceeds twice their steps is safe)
+            gone = np.hypot(*(pos - start).T)
+            slack = apart - gone[cv] - np.maximum(gone[e0[ce]], gone[e1[ce]])
+            for attempt in range(40):
+                size = np.hypot(*step.T)
+                risky = slack < 2.0 * (size[cv] + np.maximum(size[e0[ce]], size[e1[ce]]))
+                hit = _collisions(pos, step, g.edges, cv[risky], ce[risky])
+                if not hit.any():
+                    break
+                hv, he = cv[risky][hit], ce[risky][hit]
+                stuck = np.unique(np.concatenate([hv, e0[he], e1[he]]))
+                step[stuck] *= 0.5 if attempt < 10 else 0.0
+            else:
+                step[:] = 0.0
+            pos = pos + step
+        if epoch >= epochs - _COOL:
+            temperature = max(0.9 * temperature, 0.03)
+        if float((np.hypot(*(pos - start).T) / np.maximum(scale, 1e-300)).max()) < _STOP:
+            break
+    return pos
+
+
+def _segment_distances(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The distance between the segment p-q and each segment a[k]-b[k] (zero where they cross)."""
+    n = len(a)
+    pp, qq = np.repeat(p[None], n, axis=0), np.repeat(q[None], n, axis=0)
+    d = np.minimum.reduce(
+        [
+            _point_segment_distance(a, pp, qq),
+            _point_segment_distance(b, pp, qq),
+            _point_segment_distance(pp, a, b),
+            _point_segment_distance(qq, a, b),
+        ]
+    )
+    along = qq - pp
+    side_a, side_b = _cross2(along, a - pp), _cross2(along, b - pp)
+    side_p, side_q = _cross2(b - a, pp - a), _cross2(b - a, qq - a)
+    crossing = (side_a * side_b <= 0.0) & (side_p * side_q <= 0.0)
+    return np.where(crossing, 0.0, d)
+
+
+def _exits(g: _Graph, pos: np.ndarray) -> dict[int, np.ndarray]:
+    """For each leaving end, a point on the frame (the nodes' bounding box, widened by 0.6) that a straight
+    piece from the end reaches without coming within 0.3 of anything else: straight on, else turned
+    towards the nearest side of the frame; ends whose way out is blocked stay where they are."""
+    lo, hi = pos.min(axis=0) - 0.6, pos.max(axis=0) + 0.6
+    neighbour = {}
+    for e0, e1 in g.edges.tolist():
+        neighbour.setdefault(e0, []).append(e1)
+        neighbour.setdefault(e1, []).append(e0)
+    out: dict[int, np.ndarray] = {}
+    for v in g.leaving:
+        tip = pos[v]
+        (w,) = neighbour[v]
+        ahead = _unit((tip - pos[w])[None])[0]
+        side = int(np.argmin(np.concatenate([tip - lo, hi - tip])))  # left, bottom, right, top
+        normal = np.zeros(2)
+        normal[side % 2] = -1.0 if side < 2 else 1.0
+        others = (g.edges[:, 0] != v) & (g.edges[:, 1] != v)
+        seg_a = np.concatenate([pos[g.edges[others, 0]]] + [pos[u][None] for u in out])
+        seg_b = np.concatenate([pos[g.edges[others, 1]]] + [p[None] for p in out.values()])
+        for direction in (ahead, _unit((ahead + normal)[None])[0], normal):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(
+                    direction > 1e-12,
+                    (hi - tip) / direction,
+                    np.where(direction < -1e-12, (lo - tip) / direction, np.inf),
+                )
+            far = tip + float(t.min()) * direction
+            if float(_segment_distances(tip, far, seg_a, seg_b).min()) > 0.3:
+                out[v] = far
+                break
+    return out
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
@@ -870,10 +1287,12 @@ def _crossings_in(
     closed: dict[int, bool],
     spans: dict[int, tuple[_Span, _Span]],
     signs: Mapping[int, int],
+    flattest: float = 0.34,
 ) -> tuple[dict[int, tuple[Passing, Passing]], list[complex]]:
     """The crossings of the polylines: each label's (over, under) passings, found as the one intersection
     between the segments of its over span and its under span, and the points that spoil the drawing
-    (intersections elsewhere, crossings drawn twice, too flat or with the wrong sign)."""
+    (intersections elsewhere, crossings drawn twice, with the wrong sign or with the sine of their angle
+    under ``flattest``, 20 degrees by default)."""
     order = sorted(polylines)
     found = find_intersections([polylines[s] for s in order], [closed[s] for s in order])
     owner: dict[tuple[int, int], tuple[int, bool]] = {}  # (strand, segment) -> (label, over?)
@@ -904,7 +1323,7 @@ def _crossings_in(
         o = lo[over.segment + 1] - lo[over.segment]
         u = lu[under.segment + 1] - lu[under.segment]
         cross = (o[0] * u[1] - o[1] * u[0]) / (np.hypot(*o) * np.hypot(*u))
-        if abs(cross) < 0.34 or (cross > 0) != (signs[c] > 0):  # flatter than 20 degrees, or mirrored
+        if abs(cross) < flattest or (cross > 0) != (signs[c] > 0):
             bad.append(at)
             continue
         out[c] = (over, under)
@@ -913,144 +1332,149 @@ def _crossings_in(
     return out, bad
 
 
+def _strand_polylines(
+    g: _Graph, pos: np.ndarray, exits: Mapping[int, np.ndarray], spacing: float
+) -> tuple[dict[int, np.ndarray], dict[int, tuple[_Span, _Span]], dict[int, float]]:
+    """Polylines (points about ``spacing`` apart) along the graph's edges, and each crossing's over and
+    under spans and room.
+
+    At a crossing the four edges are cut at one distance from it (under 0.4 of its distance to anything
+    else, so nothing else comes into that circle) and the over strand joins its cut points by a chord,
+    which parts the circle in two halves with one under cut point in each. The under strand joins its
+    cut points by a chord too, or, where that would cross the over chord at under 45 degrees, by a path
+    through two points either side of the over chord's middle, so that it crosses at a right angle. An
+    end in ``exits`` goes on straight to its exit point."""
+    own = _clearances(pos, g.edges, 2.0)
+    room: dict[int, float] = {}
+    through: dict[tuple[int, int, int], tuple[int, bool, list[np.ndarray]]] = {}  # passage -> its points
+    for label, (a, x, b, c, d) in zip(g.labels, g.crossings.tolist()):
+        shortest = float(min(np.hypot(*(pos[q] - pos[x])) for q in (a, b, c, d)))
+        radius = min(0.3 * shortest, 0.4 * float(own[x]))
+        room[label] = min(0.8 * float(own[x]), 1.0)
+        cut = {q: pos[x] + radius * _unit((pos[q] - pos[x])[None])[0] for q in (a, b, c, d)}
+        chord_o, chord_u = cut[b] - cut[a], cut[d] - cut[c]
+        sine = _cross2(chord_o[None], chord_u[None])[0] / (np.hypot(*chord_o) * np.hypot(*chord_u))
+        under = [cut[c], cut[d]]
+        if abs(sine) < 0.7:
+            mid = 0.5 * (cut[a] + cut[b])
+            normal = np.array([-chord_o[1], chord_o[0]]) / np.hypot(*chord_o)
+            if float(np.dot(cut[c] - mid, normal)) < 0.0:
+                normal = -normal
+            depth = 0.5 * (radius - float(np.hypot(*(mid - pos[x]))))
+            under = [cut[c], mid + depth * normal, mid - depth * normal, cut[d]]
+        through[(a, x, b)] = (label, True, [cut[a], cut[b]])
+        through[(c, x, d)] = (label, False, under)
+    polylines: dict[int, np.ndarray] = {}
+    over_span: dict[int, _Span] = {}
+    under_span: dict[int, _Span] = {}
+    for s, p in g.paths.items():
+        p = list(p)
+        if g.closed[s]:
+            k = next(i for i, v in enumerate(p) if (p[i - 1], v, p[(i + 1) % len(p)]) not in through)
+            p = p[k:] + p[:k] + [p[k]]
+        # anchors: the points the polyline runs through straight; groups: a crossing's anchors
+        anchors: list[np.ndarray] = []
+        groups: list[tuple[int, bool, int, int]] = []  # label, over?, first and last anchor
+        if not g.closed[s] and p[0] in exits:
+            anchors.append(exits[p[0]])
+        for i, v in enumerate(p):
+            key = (p[i - 1], v, p[i + 1]) if 0 < i < len(p) - 1 else None
+            if key in through:
+                label, over, pts = through[key]
+                groups.append((label, over, len(anchors), len(anchors) + len(pts) - 1))
+                anchors.extend(pts)
+            else:
+                anchors.append(pos[v])
+        if not g.closed[s] and p[-1] in exits:
+            anchors.append(exits[p[-1]])
+        # pieces inside a crossing's circle get an odd number of points, so that the strands never cross
+        # at a point of a polyline (two chords through the centre cross at their middles)
+        inside = {k for _label, _over, first, last in groups for k in range(first, last)}
+        pieces = [anchors[0][None]]
+        at = [0]
+        for k, (u, w) in enumerate(zip(anchors, anchors[1:])):
+            m = max(1, math.ceil(float(np.hypot(*(w - u))) / spacing))
+            if k in inside and m % 2 == 0:
+                m += 1
+            pieces.append(u + np.linspace(0.0, 1.0, m + 1)[1:, None] * (w - u))
+            at.append(at[-1] + m)
+        line = np.concatenate(pieces)
+        if g.closed[s]:
+            line[-1] = line[0]
+        polylines[s] = line
+        for label, over, first, last in groups:
+            span = (s, (at[first - 1] + at[first]) // 2, (at[last] + at[last + 1]) // 2 - 1)
+            (over_span if over else under_span)[label] = span
+    spans = {label: (over_span[label], under_span[label]) for label in g.labels}
+    return polylines, spans, room
+
+
 def _smooth_strands(
-    cx: _Complex,
-    rc: np.ndarray,
     polylines: dict[int, np.ndarray],
+    closed: dict[int, bool],
     spans: dict[int, tuple[_Span, _Span]],
     signs: Mapping[int, int],
-) -> tuple[dict[int, np.ndarray], dict[int, tuple[Passing, Passing]]] | None:
-    """Smoothed strands (ends held) and their crossings, backing off near any point where smoothing would
-    spoil the drawing; ``None`` when that does not settle."""
-    accs = {s: np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(line, axis=0).T))]) for s, line in polylines.items()}
-    weight = {}
-    for s, acc in accs.items():
-        w = np.ones(len(acc))
-        if not cx.closed[s]:
-            for which, at in (("head", 0.0), ("tail", float(acc[-1]))):
-                room = rc[cx.end_vertex[(s, which)]]
-                w = np.minimum(w, _smoothstep(np.abs(acc - at) / (2.0 * room)))
-        weight[s] = w
+    sigma: float,
+    reach: float,
+) -> tuple[dict[int, np.ndarray], dict[int, tuple[Passing, Passing]]]:
+    """Smoothed strands (ends held) and their crossings, with the smoothing backed off within ``reach`` of
+    any point where it would spoil the drawing; the unsmoothed strands where that does not settle."""
+    weight = {s: np.ones(len(line)) for s, line in polylines.items()}
     for _ in range(6):
-        smooth = _smoothed(polylines, cx.closed, weight)
-        found, bad = _crossings_in(smooth, cx.closed, spans, signs)
+        smooth = _smoothed(polylines, closed, weight, sigma)
+        found, bad = _crossings_in(smooth, closed, spans, signs)
         if not bad:
             return smooth, found
+        spots = np.array(bad)
         for s, line in polylines.items():
             z = line[:, 0] + 1j * line[:, 1]
-            step = float(np.median(np.abs(np.diff(z))))
-            for at in bad:
-                weight[s] = weight[s] * _smoothstep(np.abs(z - at) / (15.0 * step) - 0.5)
-    return None
+            near = np.abs(z[:, None] - spots[None, :]).min(axis=1)
+            weight[s] = weight[s] * _smoothstep(near / reach - 0.5)
+    found, bad = _crossings_in(polylines, closed, spans, signs, flattest=0.0)
+    if bad:
+        raise GeometryError("the relaxed drawing is not planar; this is a bug in knotcore.layout")
+    return polylines, found
 
 
 def _component_layout(
     diagram: Diagram, comp: list[int], subdivisions: int
 ) -> tuple[dict[int, np.ndarray], dict[int, CrossingPlace], dict[tuple[int, str], EndPlace]]:
+    """The polylines, crossing places and end places of one connected component (see the module docstring)."""
     cx = _build_complex(diagram, comp, subdivisions)
-    zc, rc = _packed_circles(cx)
-
-    def touch(v: int, w: int) -> complex:
-        if v > w:
-            v, w = w, v
-        return zc[v] + (zc[w] - zc[v]) * (rc[v] / (rc[v] + rc[w]))
-
-    # out-of-view ends on the outer face leave the unit disk: from the end circle's tangency with the unit
-    # circle the strand goes straight out, where nothing else is drawn
-    rim = {v for t in cx.triangles if cx.outer in t for v in t}
-    out_of_view = {
-        v
-        for (s, which), v in cx.end_vertex.items()
-        if _end_kind(diagram.strands, head_dart(s) if which == "head" else tail_dart(s)) is End.OUT_OF_VIEW
-    }
-
-    # their directions fan out a little where ends sit close together on the rim (order kept)
-    leaving = sorted((float(np.angle(zc[v])), v) for v in out_of_view if v in rim)
-    theta = np.array([a for a, _v in leaving])
-    phi = theta.copy()
-    for _ in range(60 if len(phi) > 1 else 0):
-        gap = (np.roll(phi, -1) - phi) % _TWO_PI
-        push = np.maximum(0.5 - gap, 0.0) * 0.25
-        phi = np.clip(phi - push + np.roll(push, 1), theta - 0.3, theta + 0.3)
-    heading = {v: phi[i] for i, (_a, v) in enumerate(leaving)}
-
-    def end_piece(v: int, inner: int, spacing: float) -> np.ndarray:
-        if v not in heading:
-            return _line(zc[v], touch(v, inner), spacing)
-        edge = zc[v] / abs(zc[v])
-        far = 1.4 * complex(math.cos(heading[v]), math.sin(heading[v]))
-        # a quadratic Bezier leaving the rim radially: its control triangle lies beyond the rim's tangent
-        t = np.linspace(1.0, 0.0, 16)[:, None]
-        out = ((1 - t) ** 2 * edge + 2 * t * (1 - t) * (1.2 * edge) + t**2 * far).ravel()
-        out[-1] = edge
-        return np.concatenate([out, _geodesic(zc[v], rc[v], edge, touch(v, inner), spacing)[1:]])
-
-    pieces: dict[tuple[int, int], np.ndarray] = {}
-    for s, seq in cx.paths.items():
-        m = len(seq)
-        for i, v in enumerate(seq):
-            spacing = min(0.2 * rc[v], 0.03)
-            if not cx.closed[s] and i == 0:
-                pieces[(s, i)] = end_piece(v, seq[1], spacing)
-            elif not cx.closed[s] and i == m - 1:
-                pieces[(s, i)] = end_piece(v, seq[i - 1], spacing)[::-1]
-            else:
-                prev, nxt = seq[(i - 1) % m], seq[(i + 1) % m]
-                pieces[(s, i)] = _geodesic(zc[v], rc[v], touch(v, prev), touch(v, nxt), spacing)
-    # in a crossing's circle the two geodesics cross once; straight chords (which must) if they do not
-    for c in cx.crossing_vertex:
-        po, pu = pieces[cx.over_in[c]], pieces[cx.under_in[c]]
-        if len(_segment_hits(po, pu)) != 1:
-            pieces[cx.over_in[c]], pieces[cx.under_in[c]] = _line(po[0], po[-1], 1.0), _line(pu[0], pu[-1], 1.0)
-    # assemble the strands
-    polylines: dict[int, np.ndarray] = {}
-    offset: dict[tuple[int, int], int] = {}
-    for s, seq in cx.paths.items():
-        pts: list[complex] = []
-        for i in range(len(seq)):
-            piece = pieces[(s, i)]
-            first = 1 if pts else 0
-            offset[(s, i)] = len(pts) - first
-            pts.extend(piece[first:])
-        if cx.closed[s]:
-            pts[-1] = pts[0]
-        arr = np.array(pts)
-        polylines[s] = np.stack([arr.real, arr.imag], axis=1)
-    spans = {}
-    for c in cx.crossing_vertex:
-        (so, io), (su, iu) = cx.over_in[c], cx.under_in[c]
-        o0, u0 = offset[(so, io)], offset[(su, iu)]
-        spans[c] = (
-            (so, o0, o0 + len(pieces[(so, io)]) - 2),
-            (su, u0, u0 + len(pieces[(su, iu)]) - 2),
-        )
-    signs = {c: int(diagram.sign(c)) for c in cx.crossing_vertex}
-    result = _smooth_strands(cx, rc, polylines, spans, signs)
-    if result is None:
-        found, bad = _crossings_in(polylines, cx.closed, spans, signs)
-        if bad:
-            raise GeometryError("the circle-packing drawing is not planar; this is a bug in knotcore.layout")
-    else:
-        polylines, found = result
+    zc, _rc = _packed_circles(cx)
+    g = _strand_graph(cx, zc, diagram.strands)
+    pos = _relax(g)
+    exits = _exits(g, pos)
+    polylines, spans, room = _strand_polylines(g, pos, exits, _SPACING)
+    signs = {c: int(diagram.sign(c)) for c in g.labels}
+    polylines, found = _smooth_strands(polylines, g.closed, spans, signs, sigma=0.75 / _SPACING, reach=1.5)
+    polylines = {s: line * _UNIT for s, line in polylines.items()}
     # an affine stretch of the short axis (planarity and signs survive it) keeps pictures from being flat
     spread = np.concatenate(list(polylines.values())).std(axis=0)
     if spread[1] < 0.75 * spread[0]:
         stretch = min(0.75 * spread[0] / max(spread[1], 1e-12), 2.0)
         polylines = {s: line * np.array([1.0, stretch]) for s, line in polylines.items()}
     crossings = {}
-    for c, v in cx.crossing_vertex.items():
+    for c in g.labels:
         over, under = found[c]
         line = polylines[over.strand]
         pt = line[over.segment] + over.t * (line[over.segment + 1] - line[over.segment])
-        crossings[c] = CrossingPlace((float(pt[0]), float(pt[1])), over, under, float(rc[v]))
+        crossings[c] = CrossingPlace((float(pt[0]), float(pt[1])), over, under, room[c] * _UNIT)
     ends = {}
-    for (s, which), v in cx.end_vertex.items():
+    for (s, which), _v in g.ends.items():
         line = polylines[s]
         tip = line[0] if which == "head" else line[-1]
         back = line[min(3, len(line) - 1)] if which == "head" else line[max(len(line) - 4, 0)]
         d = (tip - back) / np.hypot(*(tip - back))
-        room = 0.25 if v in rim and v in out_of_view else float(rc[v])  # out there nothing else is drawn
-        ends[(s, which)] = EndPlace((float(tip[0]), float(tip[1])), (float(d[0]), float(d[1])), room)
+        # clearance: the distance to every other strand and to this one away from the end
+        acc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(line, axis=0).T))])
+        along = acc if which == "head" else acc[-1] - acc
+        rest = [polylines[k] for k in polylines if k != s] + [line[along > 2.0 * _UNIT]]
+        pts = np.concatenate(rest)
+        near = float(np.hypot(*(pts - tip).T).min()) if len(pts) else _UNIT
+        ends[(s, which)] = EndPlace(
+            (float(tip[0]), float(tip[1])), (float(d[0]), float(d[1])), min(0.5 * near, 1.5 * _UNIT)
+        )
     return polylines, crossings, ends
 
 
@@ -1074,12 +1498,13 @@ def layout(diagram: Diagram, *, subdivisions: int | None = None) -> Layout:
     """A planar drawing of ``diagram`` (see the module docstring for the method).
 
     An unsigned diagram is realized first (:func:`knotcore.planarity.realize`); the layout's ``diagram`` is
-    the signed one that was drawn. ``subdivisions`` is the number of extra circles on each edge (default:
-    2 up to 60 crossings, then 1); more make rounder strands and a larger packing to solve.
+    the signed one that was drawn. ``subdivisions`` is the number of points added on each edge of the map
+    (default: 2 up to 60 crossings, then 1; at least 5 on a kink's loop); more make a finer graph to relax
+    and a larger packing to solve. Layout takes about 0.5 s for 100 crossings.
     """
     signed = realize(diagram)
     n_cross = len(signed)
-    k = subdivisions if subdivisions is not None else (2 if n_cross <= 60 else 1)
+    k = subdivisions if subdivisions is not None else (_SUBDIVISIONS if n_cross <= 60 else 1)
     if k < 1:
         raise GeometryError(f"subdivisions must be at least 1, got {k}")
     strands = signed.strands
@@ -1097,7 +1522,7 @@ def layout(diagram: Diagram, *, subdivisions: int | None = None) -> Layout:
             scale = 1.0
         else:
             part_lines, part_cross, part_ends = _component_layout(signed, comp, k)
-            scale = math.sqrt(n_here / 3.0) if n_here > 3 else 1.0
+            scale = 1.0
         pts = np.concatenate(list(part_lines.values()))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         shift = np.array([cursor - lo[0] * scale, -0.5 * (lo[1] + hi[1]) * scale])

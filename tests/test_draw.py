@@ -20,6 +20,7 @@ from knotcore.diagram import Diagram, End, Passage, Strand
 from knotcore.draw import PALETTE, draw, to_svg
 from knotcore.errors import GeometryError
 from knotcore.layout import CrossingPlace, Layout, Passing, find_intersections, layout
+from knotcore.notation import parse as parse_code
 from knotcore.planarity import is_realizable, realize
 
 NS = "{http://www.w3.org/2000/svg}"
@@ -384,6 +385,119 @@ def test_curve_geometry_round_trips_through_its_own_polyline() -> None:
     assert len(labels) == len(diagram)
     with pytest.raises(GeometryError, match="another diagram"):
         to_svg(TREFOIL, geometry=lay)
+
+
+# -- drawing quality --------------------------------------------------------------------------------
+# Measured on ropes with ends. Before the relaxation: crossings next to ends came out crammed (for TANGLE
+# the smallest distance from a crossing to its nearest neighbour was 0.27 of the median), R1 kinks were
+# invisible (0.000 to 0.008 of the picture) and strands turned by up to 66 degrees between two points.
+# Now, on these examples: 0.65 or more, kinks 0.12 or more of the picture and round, turns under 21
+# degrees; the thresholds below leave room.
+
+ROPES = {
+    "tangle": parse_code("U1- O1- O2+ U3+ O4+ U5- U6+ U2+ O3+ U4+ O6+ O5-"),
+    "two-ropes": parse_code("... O1+ U2+ O3+ ... | ... U1+ O2+ U3+ U4+ O4+ ..."),
+    "seed-two": parse_code("1(X1) 2(Z0); L1: 1 2 2 | L2: 1"),
+    "kink": parse_code("O1 U1"),
+    "open-trefoil": parse_code("O1+ U2+ O3+ U1+ O2+ U3+"),
+    "kinks-out-of-view": parse_code("... O1 U1 O2 U3 O4 U2 O3 U4 O5 U5 ..."),
+    "free-and-out-of-view": TANGLE,
+    "twist": TWIST,
+}
+ROPE_LAYOUTS: dict[str, Layout] = {}
+
+
+def rope_layout(name: str) -> Layout:
+    if name not in ROPE_LAYOUTS:
+        ROPE_LAYOUTS[name] = layout(ROPES[name])
+    return ROPE_LAYOUTS[name]
+
+
+def span_of(lay: Layout) -> float:
+    x0, y0, x1, y1 = lay.bounds()
+    return max(x1 - x0, y1 - y0)
+
+
+def nearest_crossing_ratio(lay: Layout) -> float:
+    """The smallest distance from a crossing to its nearest other crossing, over the median of those."""
+    pts = np.array([place.point for place in lay.crossings.values()])
+    d = np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))
+    np.fill_diagonal(d, np.inf)
+    nearest = d.min(axis=1)
+    return float(nearest.min() / np.median(nearest))
+
+
+def kink_loops(lay: Layout) -> list[tuple[float, float]]:
+    """Per R1 kink (a crossing passed twice in a row): the loop's extent over the picture's, and its
+    roundness 4 pi area / perimeter^2 (1 for a circle)."""
+    out = []
+    for s, st in enumerate(lay.diagram.strands):
+        ps = st.passages
+        line = lay.polylines[s]
+        acc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(line, axis=0).T))])
+        for i in range(len(ps) - 1):
+            if ps[i].label != ps[i + 1].label:
+                continue
+            place = lay.crossings[ps[i].label]
+            lo, hi = sorted((lay.arc_length(place.over), lay.arc_length(place.under)))
+            loop = np.vstack([np.array(place.point)[None], line[(acc > lo) & (acc < hi)]])
+            x, y = loop[:, 0], loop[:, 1]
+            area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+            perimeter = float(np.hypot(*(np.roll(loop, -1, axis=0) - loop).T).sum())
+            out.append((float(np.ptp(loop, axis=0).max()) / span_of(lay), 4.0 * np.pi * area / perimeter**2))
+    return out
+
+
+@pytest.mark.parametrize("name", ["tangle", "two-ropes", "open-trefoil", "kinks-out-of-view", "free-and-out-of-view"])
+def test_crossings_next_to_ends_are_not_crammed(name: str) -> None:
+    lay = rope_layout(name)
+    assert nearest_crossing_ratio(lay) > 0.5
+    rooms = np.array([place.room for place in lay.crossings.values()])
+    assert rooms.min() > 0.4 * np.median(rooms)
+
+
+def test_closed_knots_stay_evenly_spaced() -> None:
+    for diagram in (FIGURE_EIGHT, TEN_123):
+        assert nearest_crossing_ratio(layout(diagram)) > 0.75
+
+
+@pytest.mark.parametrize("name", ["tangle", "two-ropes", "seed-two", "kink", "kinks-out-of-view"])
+def test_kinks_are_round_visible_loops(name: str) -> None:
+    loops = kink_loops(rope_layout(name))
+    assert loops, "the example has a kink"
+    for extent, roundness in loops:
+        assert extent > 0.08, f"a kink spans only {extent:.3f} of the picture"
+        assert roundness > 0.45, f"a kink is a flat loop (roundness {roundness:.2f})"
+
+
+@pytest.mark.parametrize("name", ["two-ropes", "seed-two", "kinks-out-of-view", "twist"])
+def test_out_of_view_ends_leave_the_picture_at_its_edge(name: str) -> None:
+    # in these diagrams all out-of-view ends lie in one face, which is drawn as the outside
+    lay = rope_layout(name)
+    x0, y0, x1, y1 = lay.bounds()
+    for (s, which), end in lay.ends.items():
+        st = lay.diagram.strands[s]
+        if (st.head if which == "head" else st.tail) is not End.OUT_OF_VIEW:
+            continue
+        (px, py), direction = end.point, np.array(end.direction)
+        sides = [(px - x0, (-1.0, 0.0)), (x1 - px, (1.0, 0.0)), (py - y0, (0.0, -1.0)), (y1 - py, (0.0, 1.0))]
+        gap, outward = min(sides)
+        assert gap < 1e-9 * span_of(lay), f"strand {s} {which} ends inside the picture"
+        assert float(np.dot(direction, outward)) > 0.3, f"strand {s} {which} does not point out of the picture"
+
+
+@pytest.mark.parametrize("name", list(ROPES))
+def test_strands_turn_smoothly(name: str) -> None:
+    for line in rope_layout(name).polylines:
+        v = np.diff(line, axis=0)
+        heading = np.arctan2(v[:, 1], v[:, 0])
+        turn = np.abs((np.diff(heading) + np.pi) % (2 * np.pi) - np.pi)
+        assert np.degrees(turn.max()) < 35.0
+
+
+@pytest.mark.parametrize("name", list(ROPES))
+def test_rope_layouts_are_faithful(name: str) -> None:
+    assert_drawn_as(ROPES[name], rope_layout(name))
 
 
 # -- SVG ----------------------------------------------------------------------------------------------
