@@ -107,9 +107,10 @@ def curve_diagrams(draw: st.DrawFn, *, max_strands: int = 2, max_points: int = 1
     return from_curves(strands, closed=flags, ends=ends).diagram
 
 
-def diagrams(**kw: int) -> st.SearchStrategy[Diagram]:
-    """Valid signed diagrams: from random 3D curves or grown by random inverse moves."""
-    return st.one_of(curve_diagrams(), grown_diagrams(**kw))
+def diagrams(*, max_points: int = 14, **kw: int) -> st.SearchStrategy[Diagram]:
+    """Valid signed diagrams: from random 3D curves (walks of up to ``max_points`` points per strand) or
+    grown by random inverse moves (``kw`` go to :func:`grown_diagrams`)."""
+    return st.one_of(curve_diagrams(max_points=max_points), grown_diagrams(**kw))
 
 
 def _strand_of(d: Diagram, dart: int) -> int:

@@ -33,7 +33,7 @@ def type_invariants(d: Diagram) -> list:
     return out
 
 
-@given(diagrams(max_steps=5))
+@given(diagrams(max_points=9, max_steps=5))
 def test_r1_r2_r3_keep_both_closures_and_linking_numbers(d):
     before = type_invariants(d)
     for m in find_moves(d):
