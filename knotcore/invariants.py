@@ -55,7 +55,7 @@ from knotcore.cmap import rotate
 from knotcore.diagram import Diagram, Kind
 from knotcore.errors import KnotcoreError
 from knotcore.planarity import realize
-from knotcore.polynomial import Laurent
+from knotcore.polynomial import Laurent, join_terms
 
 __all__ = [
     "JonesPolynomial",
@@ -692,7 +692,7 @@ def jones_to_string(j: JonesPolynomial) -> str:
     twice = round(2 * j["min_power"])
     if twice != 2 * j["min_power"]:
         raise KnotcoreError(f"min_power must be an integer or a half-integer, got {j['min_power']!r}")
-    parts: list[str] = []
+    parts: list[tuple[str, int]] = []
     for i, c in enumerate(j["coefficients"]):
         if c == 0:
             continue
@@ -707,13 +707,8 @@ def jones_to_string(j: JonesPolynomial) -> str:
             mono = f"t^({h // 2})"
         else:
             mono = f"t^{h // 2}"
-        mag = abs(c)
-        body = str(mag) if not mono else (mono if mag == 1 else f"{mag}*{mono}")
-        if not parts:
-            parts.append(body if c > 0 else f"-{body}")
-        else:
-            parts.append(f"{'+' if c > 0 else '-'} {body}")
-    return " ".join(parts) if parts else "0"
+        parts.append((mono, c))
+    return join_terms(parts)
 
 
 # -- everything at once -------------------------------------------------------------------------------

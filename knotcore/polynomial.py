@@ -204,7 +204,7 @@ class Laurent:
 
     def to_string(self, var: str = "x") -> str:
         """Human-readable form, lowest power first: ``'x^(-1) - 1 + 2*x^3'``."""
-        parts: list[str] = []
+        parts: list[tuple[str, int]] = []
         for e, c in sorted(self.terms().items()):
             if e == 0:
                 mono = ""
@@ -214,13 +214,8 @@ class Laurent:
                 mono = f"{var}^({e})"
             else:
                 mono = f"{var}^{e}"
-            mag = abs(c)
-            body = str(mag) if not mono else (mono if mag == 1 else f"{mag}*{mono}")
-            if not parts:
-                parts.append(body if c > 0 else f"-{body}")
-            else:
-                parts.append(f"{'+' if c > 0 else '-'} {body}")
-        return " ".join(parts) if parts else "0"
+            parts.append((mono, c))
+        return join_terms(parts)
 
     def __str__(self) -> str:
         return self.to_string()
@@ -232,3 +227,21 @@ def _lift(value: object) -> Laurent:
     if isinstance(value, int) and not isinstance(value, bool):
         return Laurent((value,))
     return NotImplemented  # type: ignore[return-value]
+
+
+def join_terms(terms: list[tuple[str, int]]) -> str:
+    """Write a sum of ``(monomial, coefficient)`` terms, e.g. ``[("", 1), ("t^2", -3)]`` -> ``'1 - 3*t^2'``.
+
+    An empty monomial is the constant term; zero coefficients are left out; no terms give ``'0'``.
+    """
+    parts: list[str] = []
+    for mono, c in terms:
+        if c == 0:
+            continue
+        mag = abs(c)
+        body = str(mag) if not mono else (mono if mag == 1 else f"{mag}*{mono}")
+        if not parts:
+            parts.append(body if c > 0 else f"-{body}")
+        else:
+            parts.append(f"{'+' if c > 0 else '-'} {body}")
+    return " ".join(parts) if parts else "0"
