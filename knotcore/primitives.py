@@ -549,6 +549,9 @@ def _swap_triangle(links: Links, darts: tuple[int, ...], touched: set[int]) -> N
         out_x, out_y = in_x + 1, in_y + 1
         prev, nxt = twin[in_x], twin[out_y]
         touched.update((in_x, out_x, in_y, out_y, prev, nxt))
+        if prev == out_y:
+            # the two passages are all their closed strand has: (x y) and (y x) are the same cycle
+            continue
         twin[prev] = in_y
         twin[in_y] = prev
         twin[out_y] = in_x

@@ -2,8 +2,6 @@
 
 from fractions import Fraction
 
-import pytest
-
 from knotcore import parse
 from knotcore.diagram import End
 from knotcore.primitives import MoveKind, Which
@@ -127,11 +125,33 @@ def test_search_bound_is_reported():
     assert o.final == o.start
 
 
-def test_dear_end_pulls_change_the_optimal_plan():
+def test_dear_r1_moves_change_the_optimal_plan():
     d = parse(TANGLE)
     unit = optimal_plan(d)
-    dear = optimal_plan(d, costs=Costs(end=5))
-    assert [s.kind for s in unit.steps].count(MoveKind.END) == 2
-    assert MoveKind.END not in [s.kind for s in dear.steps]  # R1 and R2 only, even if that costs more moves
-    assert dear.cost == pytest.approx(min(5 + 4 * 1.0 + 5, dear.cost)) and dear.proved_optimal
-    assert dear.cost <= paper_plan(d, costs=Costs(end=5)).cost
+    dear = optimal_plan(d, costs=Costs(r1=3))
+    assert MoveKind.R1 in [s.kind for s in unit.steps]
+    # the kink sits at the head and the last loop at an end: end pulls remove them for 1 each instead of 3
+    assert [s.kind for s in dear.steps] == [MoveKind.R2] + [MoveKind.END] * 4
+    assert dear.cost == 5 and len(dear) == len(unit)
+    seed = paper_plan(d, costs=Costs(r1=3))
+    assert seed.cost == 9 and [s.kind for s in seed.steps] == [s.kind for s in paper_plan(d).steps]
+
+
+def test_a_dear_end_pull_still_beats_going_round():
+    # the open trefoil after one end pull: two positive crossings, no loop, no bigon; the search proves that
+    # going round with R3 and inverse moves costs more than one dear end pull
+    p = optimal_plan(parse("U2+ O3+ O2+ U3+"), costs=Costs(end=5))
+    assert [s.kind for s in p.steps] == [MoveKind.END, MoveKind.R1] and p.cost == 6 and p.proved_optimal
+
+
+def test_clasp_out_of_view_is_searched_to_the_end():
+    # linking number 0 proves nothing, but every plan with at most 2 inverse moves is searched: none reaches 0
+    d = parse("... O1+ U2- ... | ... U1+ O2- ...")
+    assert drawn_linking_numbers(d) == {(0, 1): 0}
+    o = optimal_plan(d, max_nodes=30_000)
+    assert not o.reached_zero and o.steps == ()
+    assert o.reason == (
+        "no plan with at most 2 inverse moves reaches 0 crossings (searched to the end); "
+        "without inverse moves 0 is unreachable"
+    )
+    assert "R2, R1 or end pull" in paper_plan(d).reason

@@ -246,3 +246,14 @@ def test_sign_of_a_created_kink_follows_its_side():
     for over_first, sign in ((True, Sign.POSITIVE), (False, Sign.NEGATIVE)):
         up = r1_creation(d, head, over_first=over_first).result
         assert up.sign(1) is sign
+
+
+def test_r3_across_a_closed_strand_of_two_passages():
+    """Regression: the triangle edge held both passages of a closed strand, and rewiring never closed."""
+    d = Diagram.from_gauss_words([[4, 5, -10, -4], [10, -5]], closed=True, signs={4: -1, 5: -1, 10: -1})
+    (m,) = find_r3(d)
+    out = fresh(m.result)
+    assert is_planar(out) and len(out) == 3
+    assert [p.label for p in out.strands[1].passages] == [10, 5]
+    back = [x for x in find_r3(out) if set(x.crossings) == set(m.crossings)]
+    assert any(fresh(x.result) == d for x in back)

@@ -1,0 +1,3 @@
+from moves.cli import main
+
+raise SystemExit(main())
