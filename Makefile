@@ -29,6 +29,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_curve.py
 	$(PY) bench/bench_moves.py
 	$(PY) bench/bench_invariants.py
+	$(PY) bench/bench_planners.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis
