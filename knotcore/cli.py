@@ -33,28 +33,29 @@ from pathlib import Path
 from knotcore.diagram import Diagram
 from knotcore.errors import KnotcoreError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "read_code"]
 
 
 class _Fail(Exception):
     """A user error outside knotcore's own tree (a missing file, bad JSON)."""
 
 
-def _read_code(arg: str) -> str:
+def read_code(arg: str) -> str:
+    """The text of a CODE argument: ``-`` reads standard input, ``@FILE`` a file, anything else is the code."""
     if arg == "-":
         return sys.stdin.read()
     if arg.startswith("@"):
         try:
             return Path(arg[1:]).read_text(encoding="utf-8")
         except OSError as e:
-            raise _Fail(f"cannot read {arg[1:]}: {e.strerror}") from e
+            raise KnotcoreError(f"cannot read {arg[1:]}: {e.strerror}") from e
     return arg
 
 
 def _load(args: argparse.Namespace) -> Diagram:
     from knotcore.notation import parse
 
-    return parse(_read_code(args.code), notation=args.notation, closed=args.closed)
+    return parse(read_code(args.code), notation=args.notation, closed=args.closed)
 
 
 def _emit(args: argparse.Namespace, obj: object, text: str) -> None:

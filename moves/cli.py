@@ -20,7 +20,6 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
 from knotcore.errors import KnotcoreError
 from moves.costs import Costs
@@ -39,21 +38,11 @@ class _Parser(argparse.ArgumentParser):
         raise _Fail(message)
 
 
-def _read_code(arg: str) -> str:
-    if arg == "-":
-        return sys.stdin.read()
-    if arg.startswith("@"):
-        try:
-            return Path(arg[1:]).read_text(encoding="utf-8")
-        except OSError as e:
-            raise _Fail(f"cannot read {arg[1:]}: {e.strerror}") from e
-    return arg
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from knotcore.cli import read_code
     from knotcore.notation import parse
 
-    d = parse(_read_code(args.code), notation=args.notation, closed=args.closed)
+    d = parse(read_code(args.code), notation=args.notation, closed=args.closed)
     costs = Costs.parse(args.costs) if args.costs else None
     options: dict[str, object] = {}
     if args.strategy == "optimal":
