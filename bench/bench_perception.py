@@ -15,6 +15,9 @@ Configurations, each on every scene:
   alone;
 - ``net-maps+true-boxes`` and ``true-maps+net-boxes``: one network replaced by the truth (which one fails?).
   They reuse the networks' outputs of ``pipeline``, so they cost one decoder run each.
+- ``trace``: the tracing pipeline (beyond the seed), :class:`perception.trace_pipeline.TracePipeline` with
+  the shipped rope-maps network (``perception/weights/rope.pt``); its boxes are the decoded crossings';
+- ``trace-oracle``: the tracing decoder on the true rope maps (``perception.oracle.OracleRopeMaps``).
 
 Metrics (per scene in the JSON lines, aggregated in the tables):
 
@@ -61,13 +64,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from perception.decoder import DecodeResult  # noqa: E402
-from perception.oracle import OracleDetector, OracleGradient  # noqa: E402
+from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps  # noqa: E402
 from perception.pipeline import Pipeline  # noqa: E402
+from perception.trace_pipeline import TracePipeline  # noqa: E402
 
 SETS = ((1, "data/bench-test-1", 9001), (2, "data/bench-test-2", 9002))
 RESULTS = "data/bench-perception-results.jsonl"
-CONFIGS = ("pipeline", "oracle", "net-maps+true-boxes", "true-maps+net-boxes")
+CONFIGS = ("pipeline", "oracle", "net-maps+true-boxes", "true-maps+net-boxes", "trace", "trace-oracle")
 NET_CONFIGS = ("pipeline", "net-maps+true-boxes", "true-maps+net-boxes")
+ORACLE_CONFIGS = ("oracle", "trace-oracle")
+ROPE_WEIGHTS = "rope.pt"
 KINDS = ("one", "two-out", "two-in")
 BINS = ((0, 2), (3, 5), (6, 8))
 WEIGHT_FILES = ("gradient-1rope.pt", "gradient-2rope.pt", "detector.pt")
@@ -203,7 +209,7 @@ class _Truth:
 
     def __init__(self, sample) -> None:
         self.image, self.gradient, self.overlap, self.ends = sample.image, sample.gradient, sample.overlap, sample.ends
-        self.scene = sample.scene
+        self.mask, self.scene = sample.mask, sample.scene
         xs = sorted(sample.scene.crossings.values(), key=lambda c: c.label)
         self.boxes = np.array([c.box for c in xs], float).reshape(-1, 4)
 
@@ -220,6 +226,26 @@ def run_oracle_timed(truth_sample) -> tuple[DecodeResult, dict[str, float]]:
     res = run_oracle(truth_sample)
     ms = 1000 * (time.perf_counter() - t)
     return res, {"ms": ms, "net_ms": 0.0, "decoder_ms": ms}
+
+
+def run_trace_oracle_timed(truth_sample) -> tuple[DecodeResult, dict[str, float]]:
+    """The tracing decoder on the true rope maps, and its time (the maps are made before the clock starts)."""
+    maps = OracleRopeMaps(truth_sample)(truth_sample.image)
+    t = time.perf_counter()
+    res = TracePipeline(lambda image: maps)(truth_sample.image)
+    ms = 1000 * (time.perf_counter() - t)
+    return res, {"ms": ms, "net_ms": 0.0, "decoder_ms": ms}
+
+
+def run_trace(model, truth_sample) -> tuple[DecodeResult, dict[str, float]]:
+    """The tracing pipeline with the shipped rope-maps network, timed (network and decoder apart)."""
+    timed = _Timed(model)
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = TracePipeline(timed)(truth_sample.image)
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
+    timing = {"ms": 1000 * total, "net_ms": 1000 * timed.seconds, "decoder_ms": 1000 * (total - timed.seconds),
+              "cpu_ms": 1000 * cpu}  # fmt: skip
+    return res, timing
 
 
 def run_networks(models: Mapping[str, Any], truth_sample) -> dict[str, tuple[DecodeResult, dict[str, float]]]:
@@ -381,7 +407,7 @@ def targets(rows_by_config: Mapping[str, Sequence[Mapping[str, Any]]]) -> list[s
             v = 100.0 * a["ou_right"] / a["ou_total"]
             out.append(f"- {config}: over/under per decoded, matched crossing: {v:.1f}% "
                        f"({a['ou_right']}/{a['ou_total']}); target >= 97%: {_verdict(v, 97)}")  # fmt: skip
-        if a["ms_median"] is not None and config == "pipeline":
+        if a["ms_median"] is not None and config in ("pipeline", "trace"):
             med, p90 = a["ms_median"], a["ms_p90"]
             verdict = "met" if med <= 100 else f"NOT met, {med / 100:.1f}x the budget"
             out.append(f"- {config}: latency per frame: median {med:.0f} ms, p90 {p90:.0f} ms; "
@@ -433,6 +459,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         if models is None:
             wanted = [c for c in wanted if c not in NET_CONFIGS]
     whash = info["hash"] if info is not None and models is not None else "none"
+    rope_model, rhash = None, "none"
+    if "trace" in wanted:
+        rope_path = weights_dir / ROPE_WEIGHTS
+        try:
+            from perception.models import load_rope_model
+
+            rope_model = load_rope_model(rope_path)
+            data = rope_path.read_bytes() + rope_path.with_suffix(".json").read_bytes()
+            rhash = "rope-" + hashlib.sha1(data).hexdigest()[:12]
+        except WeightsError as e:
+            print(f"note: the rope-maps weights do not load ({e}): skipping the trace configuration")
+            wanted = [c for c in wanted if c != "trace"]
     results_path = ROOT / args.results if not Path(args.results).is_absolute() else Path(args.results)
     results_path.parent.mkdir(parents=True, exist_ok=True)
     done = read_results(results_path)
@@ -447,7 +485,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sets.append((folder, ds, [i for i in ds.ids if int(i) < count]))
 
     def key(folder: str, sid: str, config: str) -> tuple[str, str, str, str]:
-        return (folder, sid, config, "none" if config == "oracle" else whash)
+        return (folder, sid, config, "none" if config in ORACLE_CONFIGS else rhash if config == "trace" else whash)
 
     if not args.report_only:
         todo = [(folder, ds, sid) for folder, ds, ids in sets for sid in ids
@@ -456,6 +494,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             warm = _Truth(sets[0][1].sample(sets[0][2][0]))
             for _ in range(WARMUP):
                 run_networks(models, warm)
+        if todo and rope_model is not None:
+            warm = _Truth(sets[0][1].sample(sets[0][2][0]))
+            for _ in range(WARMUP):
+                run_trace(rope_model, warm)
         with results_path.open("a") as fh:
             for folder, ds, sid in tqdm(todo, desc="bench", unit="scene", disable=args.no_progress):
                 sample = ds.sample(sid)
@@ -464,6 +506,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 runs: dict[str, tuple[DecodeResult, dict[str, float]]] = {}
                 if "oracle" in wanted and key(folder, sid, "oracle") not in done:
                     runs["oracle"] = run_oracle_timed(truth)
+                if "trace-oracle" in wanted and key(folder, sid, "trace-oracle") not in done:
+                    runs["trace-oracle"] = run_trace_oracle_timed(truth)
+                if "trace" in wanted and key(folder, sid, "trace") not in done:
+                    runs["trace"] = run_trace(rope_model, truth)
                 if any(c in NET_CONFIGS and key(folder, sid, c) not in done for c in wanted):
                     runs.update({c: v for c, v in run_networks(models, truth).items() if c in wanted})
                 for config, (res, timing) in runs.items():
@@ -477,14 +523,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     for config in CONFIGS:
         rows = [done.get(key(folder, sid, config)) for folder, _, ids in sets for sid in ids]
         rows_by_config[config] = [r for r in rows if r is not None]
-    print(f"\nweights: {weights_dir} hash {whash}")
+    print(f"\nweights: {weights_dir} hash {whash}; rope-maps network {rhash}")
     if info is not None:
         for name, f in info["files"].items():
             print(f"  {name}: sha1 {f['sha1']} ({f['bytes']} bytes, {f['mtime']})")
     for config, rows in rows_by_config.items():
         if rows:
             print(f"\n### {config} ({len(rows)} scenes)\n")
-            print(table(rows, latency=config in ("pipeline", "oracle")))
+            print(table(rows, latency=config in ("pipeline", "oracle", "trace", "trace-oracle")))
     if any(rows_by_config.values()):
         print("\n### where the misses come from\n")
         print(diagnosis({c: r for c, r in rows_by_config.items() if r}))

@@ -70,6 +70,8 @@ def annotate(
         scene, warns = result.scene, list(result.warnings) + list(warnings)
         if gradient is None:
             gradient = result.details.get("gradient")
+        if gradient is None and result.details.get("rope_maps") is not None:  # the tracing pipeline
+            gradient = result.details["rope_maps"].picture()
     img = np.ascontiguousarray(np.asarray(image, dtype=np.uint8)[..., :3]).copy()
     if img.ndim != 3:
         raise PerceptionError(f"annotate needs an (H, W, 3) image, got shape {img.shape}")

@@ -4,8 +4,11 @@
 in the seed's notation; ``--json`` prints ``code``, ``seed`` (``null`` when no diagram was read), ``ropes``,
 ``crossings`` (counts), ``scene_type`` (the rule's choice), ``scene_type_rules`` (both rules and the end
 count), ``warnings``, ``dropped`` (boxes, from 1, that gave no crossing) and ``scene`` (the scene JSON);
-``-o FILE.png`` writes the annotated picture. ``--oracle DIR`` answers networks 1 and 2 from a synthetic
-data folder's ground truth for the image with the same name (DIR/scenes/{stem}.json), to test the decoder.
+``-o FILE.png`` writes the annotated picture. ``--method`` picks the pipeline: ``trace`` (default; one
+network predicts local rope maps and the rope is traced, :mod:`perception.trace_pipeline`) or ``seed`` (the
+seed's gradient map, detector and decoder, :mod:`perception.pipeline`). ``--oracle DIR`` answers the
+networks from a synthetic data folder's ground truth for the image with the same name
+(DIR/scenes/{stem}.json), to test the decoder.
 
 ``synth`` (perception.synth.cli) and ``train``/``evaluate`` (perception.training.cli) are added when those
 modules are present. Exit status: 0 with a diagram; 1 when none could be read (the warnings say why);
@@ -55,12 +58,17 @@ def recognize_json(result: Any) -> dict[str, Any]:
 
 def _pipeline(args: argparse.Namespace, image_path: Path):
     from perception.pipeline import Pipeline
+    from perception.trace_pipeline import TracePipeline
 
     if args.oracle is None:
+        if args.method == "trace":
+            return TracePipeline.default(rule=args.rule)
         return Pipeline.default(rule=args.rule)
-    from perception.oracle import OracleDetector, OracleGradient, load_folder_sample
+    from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps, load_folder_sample
 
     sample = load_folder_sample(args.oracle, image_path.stem)
+    if args.method == "trace":
+        return TracePipeline(OracleRopeMaps(sample), rule=args.rule)
     mapper = OracleGradient(sample)
     return Pipeline({1: mapper, 2: mapper}, OracleDetector(sample), rule=args.rule)
 
@@ -73,6 +81,8 @@ def run_recognize(args: argparse.Namespace) -> int:
     image, notes = read_image(path, resize=args.resize)
     pipeline = _pipeline(args, path)
     if args.ropes is not None:
+        if args.method == "trace":
+            raise PerceptionError("--ropes applies to the seed method; the tracing method finds the rope count")
         pipeline.ropes = args.ropes
     result = pipeline(image)
     if notes:
@@ -110,6 +120,12 @@ def build_parser() -> tuple[argparse.ArgumentParser, list[str]]:
     r.add_argument("-o", "--output", help="write the annotated picture (PNG) here")
     r.add_argument("--oracle", metavar="DIR", help="take networks 1 and 2 from this synthetic data folder's truth")
     r.add_argument("--resize", action="store_true", help="resize an image of another size to 640x320")
+    r.add_argument(
+        "--method",
+        choices=["trace", "seed"],
+        default="trace",
+        help="trace: rope maps and tracing (default); seed: the seed's gradient map, detector and decoder",
+    )
     r.add_argument("--rule", choices=["extended", "seed"], default="extended", help="the scene-type rule")
     r.add_argument("--ropes", type=int, choices=[1, 2], help="skip the rule: decode this many ropes")
     r.set_defaults(func=run_recognize)

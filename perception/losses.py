@@ -218,3 +218,28 @@ def detector_loss(
         l_giou = l_size = raw.sum() * 0.0
     loss = l_obj + box_weight * (l_giou + l_size)
     return loss, {"objectness": l_obj.item(), "giou": l_giou.item(), "size": l_size.item()}
+
+
+def rope_maps_loss(
+    out: dict[str, torch.Tensor],
+    batch: dict[str, torch.Tensor],
+    *,
+    crossing_weight: float = 4.0,
+    w_direction: float = 2.0,
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """The tracing network's loss: BCE on the rope map, MSE on the direction map over the true rope pixels
+    (``1 + crossing_weight`` times heavier inside overlaps, where it decides over/under), focal losses on the
+    overlap and end maps. Returns the total and its parts."""
+    l_rope = F.binary_cross_entropy_with_logits(out["rope"], batch["rope"])
+    target = batch["direction"]
+    valid = (target.norm(dim=1, keepdim=True) > 0.5).to(target.dtype)
+    weight = valid * (1.0 + crossing_weight * batch["overlap"])
+    err = ((out["direction"] - target) ** 2).sum(dim=1, keepdim=True)
+    l_dir = (err * weight).sum() / weight.sum().clamp(min=1.0)
+    # crops often hold no overlap or end at all: normalise by at least 1 per 1000 pixels, not by the
+    # positives alone, or one such batch blows the loss up
+    floor = batch["rope"].numel() / 1000.0
+    l_over = focal_loss(out["overlap"], batch["overlap"], normalizer=batch["overlap"].sum().clamp(min=floor))
+    l_ends = focal_loss(out["ends"], batch["ends"], normalizer=batch["ends"].sum().clamp(min=floor))
+    total = l_rope + w_direction * l_dir + l_over + l_ends
+    return total, {"rope": l_rope.item(), "direction": l_dir.item(), "overlap": l_over.item(), "ends": l_ends.item()}

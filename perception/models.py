@@ -23,6 +23,8 @@ __all__ = [
     "SCHEMA",
     "GradientModel",
     "DetectorModel",
+    "RopeModel",
+    "load_rope_model",
     "load_gradient_model",
     "load_detector",
     "load_model",
@@ -36,8 +38,8 @@ SCHEMA = "untangle.weights/1"
 
 
 def default_path(kind: str, ropes: int | None = None) -> Path:
-    """Where the shipped weights of ``kind`` ("gradient" with ``ropes`` 1 or 2, or "detector") live."""
-    return WEIGHTS_DIR / (f"gradient-{ropes}rope.pt" if kind == "gradient" else "detector.pt")
+    """Where the shipped weights of ``kind`` ("gradient" with ``ropes`` 1 or 2, "detector" or "rope") live."""
+    return WEIGHTS_DIR / (f"gradient-{ropes}rope.pt" if kind == "gradient" else f"{kind}.pt")
 
 
 def read_config(path: str | Path) -> dict[str, Any]:
@@ -53,15 +55,15 @@ def read_config(path: str | Path) -> dict[str, Any]:
         raise WeightsError(
             f"{cfg_path}: expected schema {SCHEMA!r}, got {cfg.get('schema') if isinstance(cfg, dict) else cfg!r}"
         )
-    if cfg.get("kind") not in ("gradient", "detector") or not isinstance(cfg.get("architecture"), dict):
-        raise WeightsError(f"{cfg_path}: needs 'kind' (gradient or detector) and an 'architecture' object")
+    if cfg.get("kind") not in ("gradient", "detector", "rope") or not isinstance(cfg.get("architecture"), dict):
+        raise WeightsError(f"{cfg_path}: needs 'kind' (gradient, detector or rope) and an 'architecture' object")
     return cfg
 
 
 def _build(cfg: dict[str, Any], where: Path):
-    from perception.nets import CrossingDetector, GradientNet
+    from perception.nets import CrossingDetector, GradientNet, RopeNet
 
-    cls = GradientNet if cfg["kind"] == "gradient" else CrossingDetector
+    cls = {"gradient": GradientNet, "detector": CrossingDetector, "rope": RopeNet}[cfg["kind"]]
     try:
         return cls(**cfg["architecture"])
     except (TypeError, ValueError) as e:
@@ -180,7 +182,25 @@ class DetectorModel:
         return boxes_from_array(self.boxes(image))
 
 
-def load_model(path: str | Path) -> GradientModel | DetectorModel:
+class RopeModel:
+    """A trained :class:`~perception.nets.RopeNet`: image -> :class:`~perception.rope_maps.RopeMaps`."""
+
+    def __init__(self, net, config: dict[str, Any]) -> None:
+        self.net, self.config = net, config
+
+    def __call__(self, image: np.ndarray):
+        import torch
+
+        from perception.training.evaluate import rope_maps_of
+
+        h, w = _check_image(image).shape[:2]
+        with torch.inference_mode():
+            out = self.net(_to_batch(image, self.net.multiple))
+        out = {k: v[..., :h, :w] for k, v in out.items()}
+        return rope_maps_of(out)
+
+
+def load_model(path: str | Path) -> GradientModel | DetectorModel | RopeModel:
     """The model of any weights file, by the ``kind`` its config names."""
     import torch
 
@@ -190,6 +210,8 @@ def load_model(path: str | Path) -> GradientModel | DetectorModel:
     net = _load_net(path, cfg)
     if cfg["kind"] == "gradient":
         return GradientModel(net, cfg)
+    if cfg["kind"] == "rope":
+        return RopeModel(net, cfg)
     return DetectorModel(net, cfg, conf_threshold=float(cfg.get("conf_threshold", 0.3)))
 
 
@@ -215,3 +237,12 @@ def load_detector(path: str | Path | None = None, *, conf_threshold: float | Non
         raise WeightsError(f"{path} holds a {cfg['kind']} model, not a detector")
     conf = float(cfg.get("conf_threshold", 0.3)) if conf_threshold is None else conf_threshold
     return DetectorModel(_load_net(path, cfg), cfg, conf_threshold=conf)
+
+
+def load_rope_model(path: str | Path | None = None) -> RopeModel:
+    """The tracing pipeline's rope-maps model, from ``path`` or the shipped weights."""
+    path = Path(path) if path is not None else default_path("rope")
+    cfg = read_config(path)
+    if cfg["kind"] != "rope":
+        raise WeightsError(f"{path} holds a {cfg['kind']} model, not a rope-maps model")
+    return RopeModel(_load_net(path, cfg), cfg)

@@ -9,6 +9,7 @@ know raises :class:`~perception.errors.PerceptionError`.
 
 - :class:`OracleGradient` (a :class:`~perception.protocols.GradientMapper`): the true maps;
 - :class:`OracleDetector` (a :class:`~perception.protocols.CrossingDetector`): the true boxes;
+- :class:`OracleRopeMaps` (a :class:`~perception.protocols.RopeMapper`): the true local rope maps;
 - :class:`OracleRecognizer` (a :class:`~perception.protocols.SceneRecognizer`): the true scene.
 """
 
@@ -26,7 +27,15 @@ from perception.errors import PerceptionError
 from perception.protocols import Box, GradientOutput, boxes_from_array
 from perception.scene import Scene
 
-__all__ = ["OracleGradient", "OracleDetector", "OracleRecognizer", "image_key", "FolderSample", "load_folder_sample"]
+__all__ = [
+    "OracleGradient",
+    "OracleDetector",
+    "OracleRopeMaps",
+    "OracleRecognizer",
+    "image_key",
+    "FolderSample",
+    "load_folder_sample",
+]
 
 
 def image_key(image: np.ndarray) -> str:
@@ -86,6 +95,25 @@ class OracleDetector(_Oracle):
         return boxes_from_array(self.sample_for(image).boxes)
 
 
+class OracleRopeMaps(_Oracle):
+    """The true rope maps (:class:`~perception.rope_maps.RopeMaps`) of a known image, from the sample's
+    ``scene`` and its ``mask`` (else the non-background pixels of its gradient map), ``overlap`` (else
+    drawn from the scene) and ``ends`` (else empty)."""
+
+    def __call__(self, image: np.ndarray):
+        from perception.encoding import rope_pixels
+        from perception.rope_maps import RopeMaps, overlap_map
+
+        s = self.sample_for(image)
+        mask = getattr(s, "mask", None)
+        mask = rope_pixels(np.asarray(s.gradient, np.uint8)) if mask is None else mask
+        shape = np.shape(mask)
+        overlap, ends = (getattr(s, k, None) for k in ("overlap", "ends"))
+        overlap = overlap_map(s.scene, shape) if overlap is None else overlap
+        ends = np.zeros(shape, np.float32) if ends is None else ends
+        return RopeMaps.from_truth(s.scene, mask, overlap, ends)
+
+
 class OracleRecognizer(_Oracle):
     """The true scene of a known image."""
 
@@ -104,6 +132,7 @@ class FolderSample:
     ends: np.ndarray | None
     boxes: np.ndarray
     scene: Scene
+    mask: np.ndarray | None = None
 
 
 def load_folder_sample(root: str | Path, sample_id: str) -> FolderSample:
@@ -141,4 +170,5 @@ def load_folder_sample(root: str | Path, sample_id: str) -> FolderSample:
         read("ends", False, False),
         boxes,
         scene,
+        read("masks", False, False),
     )

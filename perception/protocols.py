@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -32,7 +32,15 @@ if TYPE_CHECKING:
     from perception.decoder import DecodeResult
     from perception.scene import Scene
 
-__all__ = ["Box", "GradientOutput", "GradientMapper", "CrossingDetector", "SceneRecognizer", "boxes_from_array"]
+__all__ = [
+    "Box",
+    "GradientOutput",
+    "GradientMapper",
+    "CrossingDetector",
+    "RopeMapper",
+    "SceneRecognizer",
+    "boxes_from_array",
+]
 
 
 @dataclass(frozen=True)
@@ -123,6 +131,14 @@ class CrossingDetector(Protocol):
     """Image (H, W, 3) uint8 RGB to the crossing boxes, in any order."""
 
     def __call__(self, image: np.ndarray) -> list[Box]: ...
+
+
+@runtime_checkable
+class RopeMapper(Protocol):
+    """Image (H, W, 3) uint8 RGB to the tracing pipeline's local maps, a
+    :class:`~perception.rope_maps.RopeMaps` (rope, direction, overlap and end maps)."""
+
+    def __call__(self, image: np.ndarray) -> Any: ...
 
 
 @runtime_checkable

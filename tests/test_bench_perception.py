@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perception.oracle import OracleDetector, OracleGradient
+from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps
 
 _PATH = Path(__file__).resolve().parents[1] / "bench" / "bench_perception.py"
 
@@ -46,6 +46,8 @@ def test_oracle_and_mixed_configurations_are_exact(bench, scenes):
         runs = {"oracle": bench.run_oracle_timed(truth)}
         oracle = OracleGradient(truth)
         runs.update(bench.run_networks({"g1": oracle, "g2": oracle, "det": OracleDetector(truth)}, truth))
+        runs["trace-oracle"] = bench.run_trace_oracle_timed(truth)
+        runs["trace"] = bench.run_trace(OracleRopeMaps(truth), truth)
         for config, (res, timing) in runs.items():
             m = bench.scene_metrics(res, truth.scene, kind)
             assert m["exact"] and m["exact_loose"], (config, m)
@@ -54,6 +56,7 @@ def test_oracle_and_mixed_configurations_are_exact(bench, scenes):
             assert m["type_extended"]
             rows[config].append({"kind": kind, **m, **timing})
     assert rows["pipeline"][0]["ms"] > 0 and rows["pipeline"][0]["cpu_ms"] >= 0
+    assert rows["trace"][0]["net_ms"] >= 0 and rows["trace"][0]["decoder_ms"] > 0
     assert "ropes right" in bench.diagnosis(rows)
     text = bench.table(rows["pipeline"], latency=True)
     assert "| **all** | **all** | **2** |" in text and "ms median" in text

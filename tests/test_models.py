@@ -14,10 +14,11 @@ from perception.models import (
     load_detector,
     load_gradient_model,
     load_model,
+    load_rope_model,
     save_weights,
 )
-from perception.nets import CrossingDetector, GradientNet
-from perception.protocols import Box, GradientMapper, GradientOutput
+from perception.nets import CrossingDetector, GradientNet, RopeNet
+from perception.protocols import Box, GradientMapper, GradientOutput, RopeMapper
 from perception.protocols import CrossingDetector as DetectorProtocol
 
 
@@ -80,6 +81,8 @@ def test_mismatched_configs(gradient_weights, detector_weights):
         load_detector(gradient_weights)
     with pytest.raises(WeightsError, match="1 or 2 ropes"):
         load_gradient_model(3, gradient_weights)
+    with pytest.raises(WeightsError, match="not a rope-maps model"):
+        load_rope_model(gradient_weights)
     cfg_path = gradient_weights.with_suffix(".json")
     cfg = json.loads(cfg_path.read_text())
     cfg["architecture"]["base_width"] = 8  # another network than the weights
@@ -101,6 +104,19 @@ def test_bad_images_are_refused(gradient_weights):
         model(np.zeros((32, 64), np.uint8))
     with pytest.raises(ImageError, match="uint8 RGB"):
         model(np.zeros((32, 64, 3), np.float32))
+
+
+def test_rope_model_round_trip_and_protocol(tmp_path):
+    from perception.rope_maps import RopeMaps
+
+    torch.manual_seed(0)
+    weights = save_weights(RopeNet(base_width=4, depth=3), tmp_path / "r.pt", {"kind": "rope"})
+    model = load_rope_model(weights)
+    assert isinstance(model, RopeMapper) and isinstance(load_model(weights), type(model))
+    maps = model(np.zeros((40, 70, 3), np.uint8))  # padded to the net's multiple, cropped back
+    assert isinstance(maps, RopeMaps) and maps.shape == (40, 70)
+    with pytest.raises(WeightsError, match="not a detector"):
+        load_detector(weights)
 
 
 def test_shipped_weights_load():

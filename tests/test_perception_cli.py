@@ -33,23 +33,26 @@ def data(tmp_path_factory) -> Path:
     return root
 
 
-def test_recognize_text(data, capsys):
-    assert main(["recognize", str(data / "images" / "loop.png"), "--oracle", str(data)]) == 0
+@pytest.mark.parametrize("method", ["trace", "seed"])
+def test_recognize_text(data, capsys, method):
+    assert main(["recognize", str(data / "images" / "loop.png"), "--oracle", str(data), "--method", method]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].startswith("scene type: one-rope (seed rule: one-rope; extended rule: one-rope, 2 end(s) seen)")
     assert out[1] == "gauss: U1- O1-"
     assert out[2] == "seed:  1(0); 1 1"
 
 
-def test_recognize_json_and_picture(data, tmp_path, capsys):
+@pytest.mark.parametrize(("method", "source"), [("trace", "tracer"), ("seed", "seed-decoder")])
+def test_recognize_json_and_picture(data, tmp_path, capsys, method, source):
     pic = tmp_path / "annotated.png"
-    code = main(["recognize", str(data / "images" / "two.png"), "--oracle", str(data), "--json", "-o", str(pic)])
+    args = ["recognize", str(data / "images" / "two.png"), "--oracle", str(data), "--json", "-o", str(pic)]
+    code = main([*args, "--method", method])
     assert code == 0
     obj = json.loads(capsys.readouterr().out)
     assert {"code", "seed", "ropes", "crossings", "scene_type", "warnings"} <= set(obj)
     assert obj["ropes"] == 2 and obj["crossings"] == 2 and obj["scene_type"] == "two-rope"
     assert obj["seed"].startswith("1(X") and "L2:" in obj["seed"]
-    assert obj["scene"]["source"] == "seed-decoder"
+    assert obj["scene"]["source"] == source
     img = cv2.imread(str(pic))
     assert img is not None and img.shape[0] >= 320 and img.shape[1] == 2 * 640 + 4
 

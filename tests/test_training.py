@@ -7,7 +7,14 @@ import pytest
 import torch
 
 from perception.errors import PerceptionError
-from perception.training.data import DetectorSamples, FolderSource, GradientSamples, photometric
+from perception.training.data import (
+    DetectorSamples,
+    FolderSource,
+    GradientSamples,
+    RopeSamples,
+    flip_direction,
+    photometric,
+)
 from perception.training.evaluate import evaluate, match_boxes
 from perception.training.train import TrainConfig, batch_indices, train
 
@@ -48,6 +55,30 @@ def write_fake_folder(root: Path, count: int, seed: int = 0) -> Path:
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory) -> Path:
     return write_fake_folder(tmp_path_factory.mktemp("synth"), 6)
+
+
+@pytest.fixture(scope="module")
+def scene_folder(tmp_path_factory) -> Path:
+    """The fake folder with a scene file per sample (its horizontal rope), as the rope task needs."""
+    import json
+
+    from perception.scene import Scene
+
+    root = write_fake_folder(tmp_path_factory.mktemp("synth-scenes"), 6)
+    ids = FolderSource(root).ids
+    (root / "scenes").mkdir()
+    for sid in ids:
+        mask = cv2_read(root / "masks" / f"{sid}.png")
+        y = float(np.flatnonzero(mask.any(axis=1)).mean())
+        scene = Scene.from_polylines([np.array([[-2.0, y, 0.0], [W + 2.0, y, 0.0]])], widths=[4.0], image_size=(W, H))
+        (root / "scenes" / f"{sid}.json").write_text(json.dumps(scene.to_json()))
+    return root
+
+
+def cv2_read(path: Path) -> np.ndarray:
+    import cv2
+
+    return cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
 
 
 def test_folder_source_reads_the_layout(folder):
@@ -196,3 +227,54 @@ def test_folder_source_lists_complete_scenes_only(tmp_path):
     for sid in ("000000", "000002"):  # the scene file is the generator's commit marker
         (root / "scenes" / f"{sid}.json").write_text("{}")
     assert FolderSource(root).ids == ["000000", "000002"]
+
+
+def test_rope_samples_turn_the_direction_map_with_the_image(scene_folder):
+    src = FolderSource(scene_folder)
+    plain = RopeSamples(src)[0]
+    assert plain["direction"].shape == (2, H, W) and plain["rope"].shape == (1, H, W)
+    on = plain["rope"][0] > 0
+    assert torch.allclose(plain["direction"][:, on], torch.tensor([[1.0], [0.0]]))  # a horizontal rope
+    ds = RopeSamples(src, augment=True, seed=5, crop=32)
+    items = [ds[i] for i in range(6)]
+    assert all(it["image"].shape == (3, 32, 32) for it in items)
+    for it in items:  # square crops may be transposed: the rope is then vertical, cos 2φ = -1
+        on = it["rope"][0] > 0
+        c = it["direction"][0, on]
+        assert torch.allclose(c, torch.ones_like(c)) or torch.allclose(c, -torch.ones_like(c))
+        assert torch.allclose(it["direction"][1, on], torch.zeros_like(c))
+    assert all(torch.equal(a["image"], b["image"]) for a, b in zip(items, [ds[i] for i in range(6)]))
+
+
+def test_flip_direction_matches_a_flipped_rope():
+    t = np.array([[3.0, 1.0]])
+    from perception.rope_maps import doubled_angle
+
+    d = doubled_angle(t)
+    assert np.allclose(flip_direction(d, horizontal=True), doubled_angle(t * [-1, 1]))
+    assert np.allclose(flip_direction(d, vertical=True), doubled_angle(t * [1, -1]))
+    assert np.allclose(flip_direction(d, horizontal=True, vertical=True), d)
+    assert np.allclose(flip_direction(d, transpose=True), doubled_angle(t[:, ::-1]))
+
+
+def test_rope_task_trains_resumes_and_evaluates(scene_folder, tmp_path):
+    import json
+
+    from perception.models import load_rope_model
+    from perception.rope_maps import RopeMaps
+
+    cfg = dict(task="rope", crop=32, depth=2, base_width=4, clip_grad=1.0)
+    whole = train(_config(scene_folder, tmp_path / "a", **cfg))
+    assert whole.name == "rope.pt"
+    train(_config(scene_folder, tmp_path / "b", steps=2, **cfg))
+    resumed = train(_config(scene_folder, tmp_path / "b", resume=True, **cfg))
+    a, b = _state(whole), _state(resumed)
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    rec = json.loads(whole.with_suffix(".json").read_text())
+    assert rec["kind"] == "rope" and rec["outputs"] == ["rope", "direction", "overlap", "ends"]
+    assert set(rec["metrics"]) == {"rope_iou", "direction_error", "overlap_iou", "ends_iou", "exact"}
+    maps = load_rope_model(whole)(np.zeros((H, W, 3), np.uint8))
+    assert isinstance(maps, RopeMaps) and maps.shape == (H, W)
+    assert maps.rope.min() >= 0.0 and maps.rope.max() <= 1.0 and np.abs(maps.direction).max() <= 1.0
+    metrics = evaluate(whole, scene_folder, limit=2)
+    assert 0.0 <= metrics["exact"] <= 1.0 and metrics["direction_error"] >= 0.0

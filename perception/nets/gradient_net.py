@@ -17,7 +17,7 @@ from torch.nn import functional as F
 
 from perception.nets.layers import NORMS, ConvNormAct, DownStage, UpStage, coord_channels
 
-__all__ = ["GradientNetConfig", "GradientNet", "check_image_batch"]
+__all__ = ["GradientNetConfig", "GradientNet", "RopeNet", "check_image_batch"]
 
 
 def check_image_batch(x: torch.Tensor, multiple: int) -> None:
@@ -98,7 +98,8 @@ class GradientNet(nn.Module):
         """The constructor arguments as a JSON-ready dict: ``GradientNet(**net.config_dict())`` rebuilds it."""
         return asdict(self.config)
 
-    def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
+    def logits(self, x: torch.Tensor) -> torch.Tensor:
+        """The head's five raw channels (N, 5, H, W) at the input's size."""
         check_image_batch(x, self.multiple)
         size = x.shape[-2:]
         s = self.config.internal_scale
@@ -116,4 +117,40 @@ class GradientNet(nn.Module):
         out = self.head(y)
         if s > 1:
             out = F.interpolate(out, size=size, mode="bilinear", align_corners=False)
+        return out
+
+    def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
+        out = self.logits(x)
         return {"gradient": torch.sigmoid(out[:, :3]), "overlap": out[:, 3:4], "ends": out[:, 4:5]}
+
+
+class RopeNet(GradientNet):
+    """Network 1 of the tracing pipeline: the same U-Net, predicting the local maps of
+    :mod:`perception.rope_maps` instead of the seed's gradient map. Image (N, 3, H, W) -> dict of
+    full-size maps:
+
+    - ``"rope"`` (N, 1, H, W): logit that the pixel shows rope;
+    - ``"direction"`` (N, 2, H, W): ``(cos 2φ, sin 2φ)`` of the top rope (tanh, in [-1, 1]);
+    - ``"overlap"`` and ``"ends"`` (N, 1, H, W): logits, as in :class:`GradientNet`.
+
+    Every target is local, so no coordinate channels by default, and it can be trained on crops.
+    """
+
+    OUTPUTS = ("rope", "direction", "overlap", "ends")
+
+    def __init__(
+        self,
+        base_width: int = 8,
+        depth: int = 4,
+        norm: str = "batch",
+        internal_scale: int = 2,
+        coords: bool = False,
+    ) -> None:
+        super().__init__(base_width, depth, norm, internal_scale, coords)
+        with torch.no_grad():
+            self.head.bias[0].fill_(-2.0)  # most pixels are not rope
+            self.head.bias[1:3].zero_()
+
+    def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
+        out = self.logits(x)
+        return {"rope": out[:, :1], "direction": torch.tanh(out[:, 1:3]), "overlap": out[:, 3:4], "ends": out[:, 4:5]}

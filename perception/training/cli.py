@@ -48,6 +48,8 @@ def run_train(args: argparse.Namespace) -> int:
             val_every=args.val_every,
             overlap_pos_weight=args.overlap_pos_weight,
             progress=not args.no_progress,
+            crop=args.crop,
+            clip_grad=args.clip_grad,
         )
         weights = train(config)
     except PerceptionError as e:
@@ -94,8 +96,15 @@ def _positive_float(text: str) -> float:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``train`` and ``evaluate`` subcommands; each sets ``func`` to a ``run(args) -> int``."""
-    t = subparsers.add_parser("train", help="train the gradient-map network or the crossing detector")
-    t.add_argument("--task", choices=["gradient", "detector"], required=True)
+    t = subparsers.add_parser(
+        "train", help="train the gradient-map network, the crossing detector or the rope-maps network"
+    )
+    t.add_argument(
+        "--task",
+        choices=["gradient", "detector", "rope"],
+        required=True,
+        help="gradient / detector: the seed's networks 1 and 2; rope: the tracing pipeline's network",
+    )
     t.add_argument("--ropes", type=int, choices=[1, 2], default=1, help="gradient task: the one- or two-rope model")
     t.add_argument("--data", action="append", required=True, help="training data folder (repeat for several)")
     t.add_argument("--val", action="append", help="validation data folder (repeat for several)")
@@ -113,6 +122,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     t.add_argument("--val-samples", type=int, default=32, help="validation images per evaluation")
     t.add_argument("--overlap-pos-weight", type=_positive_float, default=1.0, help="weight of overlap pixels")
     t.add_argument("--val-every", type=_positive_int, help="validate every N steps (default: each epoch)")
+    t.add_argument("--crop", type=_positive_int, help="rope task: train on square crops of this side (px)")
+    t.add_argument("--clip-grad", type=_positive_float, help="clip each step's gradient norm to this")
     t.add_argument("--no-progress", action="store_true", help="no tqdm bar")
     t.set_defaults(func=run_train)
 

@@ -31,6 +31,8 @@ __all__ = [
     "open_source",
     "GradientSamples",
     "DetectorSamples",
+    "RopeSamples",
+    "flip_direction",
     "collate_detector",
     "photometric",
 ]
@@ -80,7 +82,18 @@ class FolderSource:
             raise PerceptionError(f"cannot read {path}")
         return cv2.cvtColor(a, cv2.COLOR_BGR2RGB) if colour else a
 
-    def sample(self, sample_id: str) -> Arrays:
+    def scene(self, sample_id: str):
+        """The true :class:`~perception.scene.Scene` of a sample (from scenes/{id}.json)."""
+        from perception.scene import Scene
+
+        path = self.root / "scenes" / f"{sample_id}.json"
+        try:
+            return Scene.from_json(path)
+        except (OSError, ValueError) as e:
+            raise PerceptionError(f"cannot read the scene {path}: {e}") from e
+
+    def sample(self, sample_id: str, *, gradient: bool = True) -> Arrays:
+        """One sample's arrays; ``gradient=False`` skips reading the gradient map (it is then all zeros)."""
         image = self._read("images", sample_id, True)
         h, w = image.shape[:2]
         boxes = np.zeros((0, 4))
@@ -93,7 +106,7 @@ class FolderSource:
                 boxes = np.stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2], axis=1)
         return Arrays(
             image=image,
-            gradient=self._read("gradient", sample_id, True),
+            gradient=self._read("gradient", sample_id, True) if gradient else np.zeros_like(image),
             overlap=self._read("overlap", sample_id, False),
             mask=self._read("masks", sample_id, False),
             ends=self._read("ends", sample_id, False),
@@ -183,6 +196,81 @@ class DetectorSamples(_Samples):
                 image = image[::-1]
                 boxes[:, [1, 3]] = h - boxes[:, [3, 1]]
         return {"image": _chw(image), "boxes": torch.from_numpy(boxes)}
+
+
+def flip_direction(
+    direction: np.ndarray, *, horizontal: bool = False, vertical: bool = False, transpose: bool = False
+) -> np.ndarray:
+    """The direction map ``(..., 2)`` = (cos 2φ, sin 2φ) of an image flipped or transposed (the map's pixels
+    must be moved the same way separately). A flip negates φ (so sin 2φ); a transpose sends φ to 90° - φ."""
+    d = np.array(direction, dtype=np.float32, copy=True)
+    if horizontal != vertical:
+        d[..., 1] *= -1
+    if transpose:
+        d[..., 0] *= -1
+    return d
+
+
+class RopeSamples(_Samples):
+    """Items for the tracing pipeline's network (:class:`~perception.nets.RopeNet`): float tensors ``image``
+    (3, h, w), ``rope`` (1, h, w) 0/1, ``direction`` (2, h, w), ``overlap`` and ``ends`` (1, h, w) 0/1.
+
+    The source must also have ``scene(id)`` (:class:`FolderSource` has), for the true direction map. With
+    ``crop`` (side in px) a square is cut, centred on a rope pixel 80% of the time. Augmentation adds a
+    random permutation of the colour channels (unseen rope and cloth colours), flips and transposes (all the
+    maps are local, so any of them keeps the labels valid once the direction map is turned with them).
+    """
+
+    def __init__(self, source: Source, *, augment: bool = False, seed: int = 0, crop: int | None = None) -> None:
+        super().__init__(source, augment=augment, seed=seed)
+        self.crop = crop
+
+    def __getitem__(self, index: int) -> dict[str, torch.Tensor]:
+        from perception.rope_maps import RopeMaps
+
+        sid = self.ids[index]
+        s = self.source.sample(sid, gradient=False)
+        maps = RopeMaps.from_truth(self.source.scene(sid), s.mask, s.overlap, s.ends)
+        image = s.image
+        planes = [maps.rope, maps.overlap > 0.5, maps.ends > 0.5]
+        direction = maps.direction
+        rng = self._rng(index)
+        if self.crop:
+            image, direction, planes = _crop(image, direction, planes, self.crop, rng)
+        if self.augment:
+            image = photometric(image, rng)
+            image = image[..., rng.permutation(3)]
+            hf, vf, tr = rng.random(3) < 0.5
+            tr = tr and image.shape[0] == image.shape[1]
+            direction = flip_direction(direction, horizontal=hf, vertical=vf, transpose=tr)
+
+            def move(a: np.ndarray) -> np.ndarray:
+                a = a[:, ::-1] if hf else a
+                a = a[::-1] if vf else a
+                return np.swapaxes(a, 0, 1) if tr else a
+
+            image, direction, planes = move(image), move(direction), [move(p) for p in planes]
+        t = {"image": _chw(image)}
+        for name, p in zip(("rope", "overlap", "ends"), planes):
+            t[name] = torch.from_numpy(np.ascontiguousarray(p, dtype=np.float32))[None]
+        t["direction"] = torch.from_numpy(np.ascontiguousarray(direction, dtype=np.float32)).permute(2, 0, 1)
+        return t
+
+
+def _crop(image: np.ndarray, direction: np.ndarray, planes: list[np.ndarray], side: int, rng: np.random.Generator):
+    h, w = image.shape[:2]
+    if side > min(h, w):
+        raise PerceptionError(f"crop {side} px is larger than the {w} x {h} image")
+    ys, xs = np.nonzero(planes[0] > 0)
+    if len(xs) and rng.random() < 0.8:
+        k = int(rng.integers(len(xs)))
+        cx, cy = int(xs[k]), int(ys[k])
+    else:
+        cx, cy = int(rng.integers(w)), int(rng.integers(h))
+    x0 = min(max(0, cx - side // 2), w - side)
+    y0 = min(max(0, cy - side // 2), h - side)
+    win = (slice(y0, y0 + side), slice(x0, x0 + side))
+    return image[win], direction[win], [p[win] for p in planes]
 
 
 def collate_detector(items: list[dict[str, torch.Tensor]]) -> dict[str, Any]:

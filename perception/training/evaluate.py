@@ -1,8 +1,9 @@
-"""Validation metrics of the two networks on a data folder.
+"""Validation metrics of the networks on a data folder.
 
-Gradient models: ``gradient_mae`` (mean absolute error of the gradient map in 0..255 units over the true
-rope pixels), ``rope_iou`` (the predicted rope, pixels the map does not paint red by
-:func:`perception.encoding.rope_pixels`, against mask > 0), ``overlap_iou`` (sigmoid > 0.5 against the
+Rope-maps models (the tracing pipeline): see :func:`evaluate_rope`. Gradient models: ``gradient_mae``
+(mean absolute error of the gradient map in 0..255 units over the true rope pixels), ``rope_iou`` (the
+predicted rope, pixels the map does not paint red by :func:`perception.encoding.rope_pixels`, against
+mask > 0), ``overlap_iou`` (sigmoid > 0.5 against the
 overlap map), ``ends_iou`` and ``ends_count_accuracy`` (share of images whose number of end blobs,
 sigmoid > 0.5, equals the true number). Detectors: ``precision`` and ``recall`` at IoU >= 0.5 (greedy
 matching, best score first) at the model's confidence threshold, and ``f1``.
@@ -19,7 +20,15 @@ import torch
 
 from perception.encoding import rope_pixels
 
-__all__ = ["evaluate", "evaluate_gradient", "evaluate_detector", "match_boxes", "tune_threshold"]
+__all__ = [
+    "evaluate",
+    "evaluate_gradient",
+    "evaluate_detector",
+    "evaluate_rope",
+    "rope_maps_of",
+    "match_boxes",
+    "tune_threshold",
+]
 
 
 def _count_blobs(binary: np.ndarray) -> int:
@@ -30,6 +39,62 @@ def _count_blobs(binary: np.ndarray) -> int:
 
 def _iou(inter: float, union: float) -> float:
     return inter / union if union > 0 else 1.0
+
+
+def rope_maps_of(out: dict[str, torch.Tensor], index: int = 0):
+    """The :class:`~perception.rope_maps.RopeMaps` of one image of a :class:`~perception.nets.RopeNet` output."""
+    from perception.rope_maps import RopeMaps
+
+    def prob(name: str) -> np.ndarray:
+        return torch.sigmoid(out[name][index, 0]).numpy().astype(np.float32)
+
+    direction = out["direction"][index].permute(1, 2, 0).numpy().astype(np.float32)
+    return RopeMaps(prob("rope"), direction, prob("overlap"), prob("ends"))
+
+
+@torch.inference_mode()
+def evaluate_rope(net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None) -> dict[str, float]:
+    """Metrics of a rope-maps net on whole images: ``rope_iou``, ``direction_error`` (mean angle in degrees
+    between the predicted and true direction over true rope pixels), ``overlap_iou``, ``ends_iou``, and
+    ``exact``: the share of images whose traced diagram (:class:`~perception.tracer.TraceDecoder`) equals
+    the true one up to relabelling."""
+    from perception.rope_maps import RopeMaps
+    from perception.tracer import TraceDecoder
+
+    was_training = net.training
+    net.eval()
+    decoder = TraceDecoder()
+    sums = {"rope": [0.0, 0.0], "overlap": [0.0, 0.0], "ends": [0.0, 0.0]}
+    angle_sum = angle_n = 0.0
+    exact = 0
+    ids = list(source.ids if ids is None else ids)
+    for sid in ids:
+        s = source.sample(sid)
+        scene = source.scene(sid)
+        truth = RopeMaps.from_truth(scene, s.mask, s.overlap, s.ends)
+        x = torch.from_numpy(np.ascontiguousarray(s.image)).permute(2, 0, 1)[None].float() / 255.0
+        maps = rope_maps_of(net(x))
+        for k in sums:
+            p, t = getattr(maps, k) > 0.5, getattr(truth, k) > 0.5
+            sums[k][0] += float((p & t).sum())
+            sums[k][1] += float((p | t).sum())
+        valid = np.linalg.norm(truth.direction, axis=-1) > 0.5
+        a = np.arctan2(maps.direction[..., 1], maps.direction[..., 0])
+        b = np.arctan2(truth.direction[..., 1], truth.direction[..., 0])
+        diff = np.abs((a - b + np.pi) % (2 * np.pi) - np.pi) / 2.0  # doubled angles: halve the difference
+        angle_sum += float(np.degrees(diff[valid]).sum())
+        angle_n += float(valid.sum())
+        result = decoder(maps)
+        exact += result.scene is not None and result.scene.diagram.canonical() == scene.diagram.canonical()
+    net.train(was_training)
+    n = max(1, len(ids))
+    return {
+        "rope_iou": _iou(*sums["rope"]),
+        "direction_error": angle_sum / max(1.0, angle_n),
+        "overlap_iou": _iou(*sums["overlap"]),
+        "ends_iou": _iou(*sums["ends"]),
+        "exact": exact / n,
+    }
 
 
 @torch.inference_mode()
@@ -162,4 +227,6 @@ def evaluate(weights: str | Path, data_dir: str | Path, *, limit: int | None = N
     ids = list(source.ids)[:limit] if limit else None
     if model.config["kind"] == "gradient":
         return evaluate_gradient(model.net, source, ids)
+    if model.config["kind"] == "rope":
+        return evaluate_rope(model.net, source, ids)
     return evaluate_detector(model.net, source, ids, conf_threshold=model.conf_threshold)

@@ -27,7 +27,7 @@ from perception.errors import PerceptionError
 
 __all__ = ["TrainConfig", "train", "ConcatSource", "batch_indices", "weights_name"]
 
-TASKS = ("gradient", "detector")
+TASKS = ("gradient", "detector", "rope")
 
 
 @dataclass
@@ -37,7 +37,8 @@ class TrainConfig:
     ``data`` and ``val_data`` are lists of data folders (the detector trains on one- and two-rope folders
     together). ``max_minutes`` stops the run cleanly, after a checkpoint, once that much wall time has passed.
     Loss weights: ``rope_weight`` inside the gradient MSE, ``overlap_pos_weight`` inside the overlap loss,
-    then ``w_gradient``, ``w_overlap``, ``w_ends`` on the three terms of the gradient task.
+    then ``w_gradient``, ``w_overlap``, ``w_ends`` on the three terms of the gradient task. ``crop`` (rope
+    task) trains on square crops of that side; ``clip_grad`` clips the gradient norm of each step.
     """
 
     task: str
@@ -64,6 +65,8 @@ class TrainConfig:
     val_samples: int = 32
     val_every: int | None = None
     threads: int = 2
+    crop: int | None = None
+    clip_grad: float | None = None
     progress: bool = True
     log_every: int = 25
 
@@ -89,8 +92,8 @@ class TrainConfig:
 
 
 def weights_name(config: TrainConfig) -> str:
-    """The file stem of a run's weights: ``gradient-1rope``, ``gradient-2rope`` or ``detector``."""
-    return f"gradient-{config.ropes}rope" if config.task == "gradient" else "detector"
+    """The file stem of a run's weights: ``gradient-1rope``, ``gradient-2rope``, ``detector`` or ``rope``."""
+    return f"gradient-{config.ropes}rope" if config.task == "gradient" else config.task
 
 
 class ConcatSource:
@@ -100,9 +103,14 @@ class ConcatSource:
         self.sources = sources
         self.ids = [(k, i) for k, s in enumerate(sources) for i in s.ids]
 
-    def sample(self, sample_id: tuple[int, str]) -> Any:
+    def sample(self, sample_id: tuple[int, str], **options: Any) -> Any:
         k, i = sample_id
-        return self.sources[k].sample(i)
+        return self.sources[k].sample(i, **options)
+
+    def scene(self, sample_id: tuple[int, str]) -> Any:
+        """The true scene of a sample, for sources that have one."""
+        k, i = sample_id
+        return self.sources[k].scene(i)
 
 
 def batch_indices(step: int, n: int, batch: int, seed: int) -> tuple[int, np.ndarray]:
@@ -116,8 +124,10 @@ def batch_indices(step: int, n: int, batch: int, seed: int) -> tuple[int, np.nda
 
 
 def _build_net(config: TrainConfig) -> torch.nn.Module:
-    from perception.nets import CrossingDetector, GradientNet
+    from perception.nets import CrossingDetector, GradientNet, RopeNet
 
+    if config.task == "rope":
+        return RopeNet(base_width=config.base_width, depth=config.depth)
     if config.task == "gradient":
         return GradientNet(base_width=config.base_width, depth=config.depth)
     return CrossingDetector(base_width=config.base_width)
@@ -128,6 +138,8 @@ def _loss(config: TrainConfig, net: torch.nn.Module, batch: dict[str, Any]) -> t
 
     if config.task == "detector":
         return losses.detector_loss(net(batch["image"]), batch["boxes"], net.config.anchor)
+    if config.task == "rope":
+        return losses.rope_maps_loss(net(batch["image"]), batch)
     out = net(batch["image"])
     l_grad = losses.weighted_mse(out["gradient"], batch["gradient"], batch["rope"], config.rope_weight)
     overlap = losses.soft_margin if config.ropes == 1 else losses.sigmoid_mse
@@ -144,11 +156,13 @@ def _val_ids(config: TrainConfig, val: Any) -> list:
 
 
 def _validate(config: TrainConfig, net: torch.nn.Module, val: Any | None, conf: float = 0.3) -> dict[str, float]:
-    from perception.training.evaluate import evaluate_detector, evaluate_gradient
+    from perception.training.evaluate import evaluate_detector, evaluate_gradient, evaluate_rope
 
     if val is None or config.val_samples == 0:
         return {}
     ids = _val_ids(config, val)
+    if config.task == "rope":
+        return {k: round(v, 5) for k, v in evaluate_rope(net, val, ids).items()}
     if config.task == "detector":
         return {k: round(v, 5) for k, v in evaluate_detector(net, val, ids, conf_threshold=conf).items()}
     return {k: round(v, 5) for k, v in evaluate_gradient(net, val, ids).items()}
@@ -162,7 +176,7 @@ def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
 
 
 _RESUME_KEYS = ("task", "ropes", "data", "batch", "lr", "seed", "base_width", "depth", "augment", "rope_weight",
-                "w_gradient", "w_overlap", "w_ends", "overlap_pos_weight")  # fmt: skip
+                "w_gradient", "w_overlap", "w_ends", "overlap_pos_weight", "crop", "clip_grad")  # fmt: skip
 
 
 def train(config: TrainConfig) -> Path:
@@ -170,7 +184,7 @@ def train(config: TrainConfig) -> Path:
     from tqdm import tqdm
 
     from perception.models import save_weights
-    from perception.training.data import DetectorSamples, GradientSamples, collate_detector, open_source
+    from perception.training.data import DetectorSamples, GradientSamples, RopeSamples, collate_detector, open_source
 
     config.check()
     torch.set_num_threads(config.threads)
@@ -183,8 +197,11 @@ def train(config: TrainConfig) -> Path:
 
     source = ConcatSource([open_source(d) for d in config.data])
     val = ConcatSource([open_source(d) for d in config.val_data]) if config.val_data else None
-    Samples = GradientSamples if config.task == "gradient" else DetectorSamples
-    ds = Samples(source, augment=config.augment, seed=config.seed)
+    if config.task == "rope":
+        ds = RopeSamples(source, augment=config.augment, seed=config.seed, crop=config.crop)
+    else:
+        Samples = GradientSamples if config.task == "gradient" else DetectorSamples
+        ds = Samples(source, augment=config.augment, seed=config.seed)
     net = _build_net(config)
     opt = torch.optim.Adam(net.parameters(), lr=config.lr)
     step, history, used_seconds, running = 0, [], 0.0, {}
@@ -226,6 +243,8 @@ def train(config: TrainConfig) -> Path:
         loss, parts = _loss(config, net, batch)
         opt.zero_grad(set_to_none=True)
         loss.backward()
+        if config.clip_grad:
+            torch.nn.utils.clip_grad_norm_(net.parameters(), config.clip_grad)
         opt.step()
         step += 1
         bar.update(1)
@@ -253,6 +272,7 @@ def train(config: TrainConfig) -> Path:
     record = {
         "kind": config.task,
         "ropes": config.ropes if config.task == "gradient" else None,
+        "outputs": list(net.OUTPUTS) if hasattr(net, "OUTPUTS") else None,
         "input": {"width": 640, "height": 320, "pixels": "RGB, float in [0, 1] (uint8 / 255)"},
         "training": {
             **{

@@ -1,0 +1,486 @@
+"""The tracing decoder: local rope maps (:mod:`perception.rope_maps`) to a :class:`~perception.scene.Scene`.
+
+Beyond the seed. Instead of reading the order of passages from a global colour ramp, each rope is
+followed through the image:
+
+1. *Starts*: rope ends (blobs of the end map on the rope mask) and places where the rope mask meets the
+   image border (a rope that runs out of view).
+2. *Tracing*, from the start nearest the left edge: step ``step`` px along the direction map, choosing
+   the sign that continues the current heading, and re-centre across the rope (the middle of the mask
+   along the normal). Where the map disagrees with the heading by more than ``turn_limit`` degrees, the
+   rope is passing *under* another one (the map shows the upper passage there), so the heading is kept and
+   the trace goes straight on; gaps in the mask (a short occlusion) are bridged the same way, up to
+   ``max_gap`` px. A trace ends at another start (an end, or the border) or where the mask runs out.
+3. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` between the
+   direction map and the trace's own direction there: 1 on the upper passage of a crossing, lower on the
+   lower one. :meth:`Scene.from_polylines` then finds the crossings of the traced polylines and takes the
+   higher passage as over, so signs, boxes, tangents and the Gauss code all follow from the geometry.
+4. *Order*: ropes are oriented and numbered by the synthetic data's rule
+   (:func:`perception.encoding.canonical_order`: the head is the end nearer the left edge).
+
+A trace that cannot reach an end or the border is kept, with a warning; a map with no rope gives
+``scene=None`` and a warning (an empty table).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from knotcore.errors import KnotcoreError
+from perception.decoder import DecodeResult
+from perception.encoding import canonical_order
+from perception.errors import PerceptionError
+from perception.rope_maps import RopeMaps, draw_rope
+from perception.scene import Scene
+
+__all__ = ["TraceDecoder", "Start", "find_starts"]
+
+
+@dataclass(frozen=True)
+class Start:
+    """Where a trace may begin or end: ``point`` (x, y) px, ``kind`` ``"end"`` or ``"border"``, and for a
+    border start the inward normal ``inward`` (unit, image frame)."""
+
+    point: tuple[float, float]
+    kind: str
+    inward: tuple[float, float] = (0.0, 0.0)
+
+
+def find_starts(rope: np.ndarray, ends: np.ndarray, *, threshold: float = 0.5, min_area: int = 4) -> list[Start]:
+    """Rope ends (end-map blobs on or next to the rope mask) and border crossings of the rope mask."""
+    import cv2
+
+    mask = (np.asarray(rope) > threshold).astype(np.uint8)
+    h, w = mask.shape
+    out: list[Start] = []
+    near = cv2.dilate(mask, np.ones((7, 7), np.uint8))
+    blobs = ((np.asarray(ends) > threshold) & (near > 0)).astype(np.uint8)
+    n, _, stats, cents = cv2.connectedComponentsWithStats(blobs, connectivity=8)
+    for k in range(1, n):
+        if stats[k, cv2.CC_STAT_AREA] >= min_area:
+            out.append(Start((float(cents[k, 0]), float(cents[k, 1])), "end"))
+    band = 2
+    strip = np.zeros_like(mask)
+    strip[:band], strip[-band:], strip[:, :band], strip[:, -band:] = 1, 1, 1, 1
+    n, labels, stats, cents = cv2.connectedComponentsWithStats(mask & strip, connectivity=8)
+    for k in range(1, n):
+        if stats[k, cv2.CC_STAT_AREA] < min_area:
+            continue
+        x, y = float(cents[k, 0]), float(cents[k, 1])
+        d = {"left": x, "right": w - 1 - x, "top": y, "bottom": h - 1 - y}
+        side = min(d, key=d.get)
+        inward = {"left": (1.0, 0.0), "right": (-1.0, 0.0), "top": (0.0, 1.0), "bottom": (0.0, -1.0)}[side]
+        if side in ("left", "right"):
+            x = 0.0 if side == "left" else w - 1.0
+        else:
+            y = 0.0 if side == "top" else h - 1.0
+        out.append(Start((x, y), "border", inward))
+    return out
+
+
+@dataclass
+class TraceDecoder:
+    """Rope maps -> :class:`~perception.decoder.DecodeResult` by tracing (see the module docstring).
+
+    ``step`` is the trace's step in px, ``turn_limit`` the largest disagreement (degrees) between the
+    direction map and the heading that still steers the trace inside an overlap (``bend_limit`` outside
+    one, where a larger disagreement is a sharp bend, not another passage), ``max_gap`` the longest stretch off the
+    rope mask that is bridged, ``end_radius`` how near a start a trace must come to stop there.
+    """
+
+    threshold: float = 0.5
+    step: float = 3.0
+    turn_limit: float = 25.0
+    bend_limit: float = 70.0
+    max_gap: float = 30.0
+    max_join: float = 160.0
+    max_turn_join: float = 90.0
+    end_radius: float = 10.0
+    min_rope_area: int = 60
+    max_length: float = 6000.0
+
+    def __call__(self, maps: RopeMaps) -> DecodeResult:
+        """Decode one image's maps."""
+        import cv2
+
+        if not isinstance(maps, RopeMaps):
+            raise PerceptionError(f"the tracing decoder reads RopeMaps, got {type(maps).__name__}")
+        h, w = maps.shape
+        mask = (np.asarray(maps.rope) > self.threshold).astype(np.uint8)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < self.min_rope_area)
+        mask[np.isin(labels, small[small > 0])] = 0
+        if not mask.any():
+            return DecodeResult(None, ("no rope is visible: the rope map is empty",))
+        d = np.asarray(maps.direction, dtype=np.float64)
+        phi = 0.5 * np.arctan2(d[..., 1], d[..., 0])
+        overlap = (np.asarray(maps.overlap) > self.threshold).astype(np.uint8)
+        near = cv2.dilate(overlap, np.ones((5, 5), np.uint8)) > 0  # the network's overlaps are a little small
+        field = _Field(mask.astype(bool), np.cos(phi), np.sin(phi), overlap > 0, near)
+        starts = find_starts(mask, maps.ends, threshold=self.threshold)
+        warnings: list[str] = []
+        if not starts:
+            return DecodeResult(None, ("the rope has no visible end and does not reach the border: cannot trace it",))
+        # per start: 0 free, 1 taken, 2 the start of a trace that got lost (a later trace may end there and
+        # replace it: tracing the same rope from its other end often passes where the first trace failed)
+        state = [0] * len(starts)
+        owner: dict[int, int] = {}
+        pieces: list[_Piece | None] = []
+        for i in sorted(range(len(starts)), key=lambda i: starts[i].point):
+            if state[i]:
+                continue
+            state[i] = 1
+            p0, h0 = self._start_heading(field, starts[i])
+            pts, hit = self._trace(field, p0, h0, starts, state)
+            if hit is not None:
+                if state[hit] == 2:
+                    pieces[owner.pop(hit)] = None
+                state[hit] = 1
+            else:
+                state[i], owner[i] = 2, len(pieces)
+            pieces.append(_Piece(pts, False, hit is None))
+        pieces = [q for q in pieces if q is not None and len(q.pts) >= 3]
+        used = [st != 0 for st in state]
+        pieces += self._untraced(field, pieces, starts, used)
+        pieces = [q for q in pieces if len(q.pts) >= 3]
+        traces, dangling = self._join(pieces)
+        for pts, dang in zip(traces, dangling):
+            if dang:
+                warnings.append(f"the rope traced from {_fmt(pts[0])} ends at {_fmt(pts[-1])}, not at an end or "
+                                "the border: it may continue unseen")  # fmt: skip
+        if not traces:
+            return DecodeResult(None, tuple(warnings) or ("no rope could be traced",))
+        widths = [field.width_along(p) for p in traces]
+        heights = [self._heights(field, p) for p in traces]
+        # the width rides along as a fourth column through the canonical orientation and order
+        rows = canonical_order(
+            [np.column_stack([p, z, np.full(len(p), wd)]) for p, z, wd in zip(traces, heights, widths)]
+        )
+        polylines = [r[:, :3].copy() for r in rows]
+        widths = [float(r[0, 3]) for r in rows]
+        rng = np.random.default_rng(0)
+        for q in polylines:  # pixel-grid coordinates make exact degeneracies likely (knotcore.curve)
+            q[:, :2] += rng.uniform(-1e-6, 1e-6, size=(len(q), 2))
+        try:
+            scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+        except KnotcoreError as e:
+            return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"))
+        return DecodeResult(scene, tuple(warnings))
+
+    # ------------------------------------------------------------------ tracing
+    def _start_heading(self, f: _Field, s: Start) -> tuple[np.ndarray, np.ndarray]:
+        p = np.array(s.point, float)
+        if s.kind == "border":
+            heading = np.array(s.inward, float)
+            u = f.dir_at(p + 3 * heading)
+            if u is not None:
+                heading = u if u @ heading >= 0 else -u
+            return p, heading
+        u = f.dir_at(p)
+        if u is None:
+            u = np.array([1.0, 0.0])
+        ahead = [f.depth(p + k * u) for k in (4, 8, 12)], [f.depth(p - k * u) for k in (4, 8, 12)]
+        return p, (u if sum(ahead[0]) >= sum(ahead[1]) else -u)
+
+    def _untraced(self, f: _Field, pieces: list[_Piece], starts: list[Start], used: list[bool]) -> list[_Piece]:
+        """Pieces of rope that no trace from a start covered (between two hidden stretches): traced both
+        ways from their middle."""
+        import cv2
+
+        out: list[_Piece] = []
+        covered = np.zeros((f.h, f.w), np.uint8)
+        width = float(np.median([f.width_along(q.pts) for q in pieces])) if pieces else 8.0
+        traced = np.zeros((f.h, f.w, 3), np.float32)  # the direction of the rope already traced, where it is
+        for q in pieces:
+            draw_rope(traced, q.pts, max(3.0, 0.8 * width))
+        for _ in range(8):
+            for q in pieces + out:
+                cv2.polylines(covered, [np.round(q.pts).astype(np.int32)], False, 1, int(2 * width + 3))
+            rest = (f.mask & (covered == 0)).astype(np.uint8)
+            n, labels, stats, _ = cv2.connectedComponentsWithStats(rest, connectivity=8)
+            big = [k for k in range(1, n) if stats[k, cv2.CC_STAT_AREA] >= 4 * width * width]
+            if not big:
+                break
+            k = max(big, key=lambda k: stats[k, cv2.CC_STAT_AREA])
+            d = cv2.distanceTransform(rest, cv2.DIST_L2, 3) * (labels == k)
+            y, x = np.unravel_index(int(np.argmax(d)), d.shape)
+            p0 = np.array([float(x), float(y)])
+            u = f.dir_at(p0)
+            if u is None:
+                break
+            fwd, hit_f = self._trace(f, p0, u, starts, used, traced)
+            if hit_f is not None:
+                used[hit_f] = True
+            back, hit_b = self._trace(f, p0, -u, starts, used, traced)
+            if hit_b is not None:
+                used[hit_b] = True
+            piece = _Piece(np.vstack([back[::-1], fwd[1:]]), hit_b is None, hit_f is None)
+            out.append(piece)
+            draw_rope(traced, piece.pts, max(3.0, 0.8 * width))
+        return out
+
+    def _trace(self, f: _Field, p: np.ndarray, heading: np.ndarray, starts: list[Start], used: list[bool],
+               traced: np.ndarray | None = None) -> tuple[np.ndarray, int | None]:  # fmt: skip
+        """Follow the rope from ``p`` along ``heading``; the points, and the start it ended at (or None).
+
+        With ``traced`` (a direction map of rope already traced, third channel 1 where drawn), the trace
+        also stops, loose, once it runs along traced rope for three steps: no rope is traced twice."""
+        pts = [p.copy()]
+        along = 0
+        origin = p.copy()
+        gap, length, cos_limit = 0.0, 0.0, math.cos(math.radians(self.turn_limit))
+        cos_bend = math.cos(math.radians(self.bend_limit))
+        last_on, omega = 0, 0.0  # omega: the recent turn per step (radians), kept up where the map is not read
+        while length < self.max_length:
+            u = f.dir_at(p)
+            steered = False
+            if u is not None:
+                if u @ heading < 0:
+                    u = -u
+                if u @ heading >= cos_limit:
+                    new = heading + u
+                    new /= math.hypot(*new)
+                    turn = math.atan2(heading[0] * new[1] - heading[1] * new[0], heading @ new)
+                    omega = 0.7 * omega + 0.3 * turn
+                    heading, steered = new, True
+                elif not f.near_overlap(p) and u @ heading >= cos_bend:  # a sharp bend: turn with it
+                    turn = math.atan2(heading[0] * u[1] - heading[1] * u[0], heading @ u)
+                    omega = 0.7 * omega + 0.3 * turn
+                    heading, steered = u, True
+                else:  # the map shows another passage on top: jump to where this one comes out
+                    jump = self._jump(f, p, heading, u, omega, cos_limit)
+                    if jump is not None:
+                        q, heading = jump
+                        n_sub = max(1, int(math.hypot(*(q - p)) // self.step))
+                        for t in np.linspace(0.0, 1.0, n_sub + 1)[1:]:
+                            pts.append(p + t * (q - p))
+                        length += math.hypot(*(q - p))
+                        p = q
+                        last_on = len(pts)
+                        continue
+            if not steered:  # off the mask, or no way out found: go on along the same curve
+                omega *= 0.95
+                c, sn = math.cos(omega), math.sin(omega)
+                heading = np.array([c * heading[0] - sn * heading[1], sn * heading[0] + c * heading[1]])
+            p = p + self.step * heading
+            length += self.step
+            if not f.inside(p):
+                pts.append(f.clip(p))
+                return np.array(pts), self._nearest(starts, pts[-1], origin, used, border=True)
+            if f.on(p):
+                gap = 0.0
+                if steered and not f.over(p):
+                    p = f.centre(p, heading)
+                pts.append(p.copy())
+                last_on = len(pts)
+            else:
+                gap += self.step
+                pts.append(p.copy())
+                if gap > self.max_gap:
+                    return np.array(pts[:last_on], float).reshape(-1, 2), None
+            if traced is not None:
+                ij = f._ij(p)
+                t = traced[ij] if ij is not None else None
+                if t is not None and t[2] > 0:
+                    c2 = heading[0] * heading[0] - heading[1] * heading[1]
+                    s2 = 2.0 * heading[0] * heading[1]
+                    along = along + 1 if t[0] * c2 + t[1] * s2 > math.cos(2 * math.radians(self.turn_limit)) else 0
+                else:
+                    along = 0
+                if along >= 3:
+                    return np.array(pts[: max(1, len(pts) - 3)], float).reshape(-1, 2), None
+            if length > 2 * self.end_radius:
+                hit = self._nearest(starts, p, origin, used)
+                if hit is not None:
+                    pts.append(np.array(starts[hit].point, float))
+                    return np.array(pts), hit
+        return np.array(pts[:last_on], float).reshape(-1, 2), None
+
+    def _jump(self, f: _Field, p: np.ndarray, heading: np.ndarray, over: np.ndarray, omega: float, cos_limit: float
+              ) -> tuple[np.ndarray, np.ndarray] | None:  # fmt: skip
+        """The nearest point past the passage on top (direction ``over``) where the map again runs along a
+        ray near ``heading``: the way out of an under-passage."""
+        reach = 2.5 * f.local_width(p) + 12.0
+        bend = omega / self.step  # expected turn per px
+        angles = np.radians(np.arange(-35.0, 36.0, 5.0))
+        for dist in np.arange(self.step, reach + 1e-9, self.step):
+            expect = bend * dist * 0.5
+            for a in sorted(angles, key=lambda a: abs(a - expect)):
+                c, sn = math.cos(a), math.sin(a)
+                r = np.array([c * heading[0] - sn * heading[1], sn * heading[0] + c * heading[1]])
+                q = p + dist * r
+                u = f.dir_at(q)
+                if u is None:
+                    continue
+                if abs(u @ r) >= cos_limit and abs(u @ over) < cos_limit:
+                    return q, (u if u @ r >= 0 else -u)
+        return None
+
+    def _join(self, pieces: list[_Piece]) -> tuple[list[np.ndarray], list[bool]]:
+        """Join pieces whose loose ends face each other across a gap (rope hidden under an object); the
+        joined polylines, and whether each still has a loose end."""
+        pieces = list(pieces)
+        while True:
+            ends = [(k, tail) for k, q in enumerate(pieces) for tail in (False, True) if q.loose(tail)]
+            best = None
+            for ia, (a, ta) in enumerate(ends):
+                for b, tb in ends[ia + 1 :]:
+                    if a == b:
+                        continue
+                    pa, pb = pieces[a].end(ta), pieces[b].end(tb)
+                    gap = pb - pa
+                    dist = math.hypot(*gap)
+                    if dist > self.max_join or dist == 0:
+                        continue
+                    ha, hb = pieces[a].outward(ta), pieces[b].outward(tb)
+                    # across a gap the ends face each other; a short gap may hide a bend (a U-turn)
+                    least = -0.5 if dist <= self.max_turn_join else 0.5
+                    if ha @ gap / dist < least or -(hb @ gap) / dist < least:
+                        continue
+                    if best is None or dist < best[0]:
+                        best = (dist, a, ta, b, tb)
+            if best is None:
+                return [q.pts for q in pieces], [q.head_loose or q.tail_loose for q in pieces]
+            _, a, ta, b, tb = best
+            qa = pieces[a] if ta else pieces[a].reversed()  # qa ends at the joint
+            qb = pieces[b].reversed() if tb else pieces[b]  # qb starts at it
+            joined = _Piece(np.vstack([qa.pts, qb.pts]), qa.head_loose, qb.tail_loose)
+            pieces = [q for k, q in enumerate(pieces) if k not in (a, b)] + [joined]
+
+    def _nearest(self, starts: list[Start], p: np.ndarray, origin: np.ndarray, used: list[bool], border: bool = False
+                 ) -> int | None:  # fmt: skip
+        best, best_d = None, self.end_radius * (2.0 if border else 1.0)
+        for j, s in enumerate(starts):
+            if used[j] is True or used[j] == 1 or (border and s.kind != "border"):
+                continue
+            if math.hypot(s.point[0] - origin[0], s.point[1] - origin[1]) < 2 * self.end_radius:
+                continue
+            dist = math.hypot(s.point[0] - p[0], s.point[1] - p[1])
+            if dist <= best_d:
+                best, best_d = j, dist
+        return best
+
+    def _heights(self, f: _Field, pts: np.ndarray) -> np.ndarray:
+        """Per vertex: the agreement of the direction map with the trace's direction (1 on top)."""
+        t = np.gradient(pts, axis=0)
+        n = np.hypot(t[:, 0], t[:, 1])
+        n[n == 0] = 1.0
+        t = t / n[:, None]
+        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, f.w - 1)
+        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, f.h - 1)
+        cos = np.abs(f.ux[yi, xi] * t[:, 0] + f.uy[yi, xi] * t[:, 1])
+        z = 2.0 * cos * cos - 1.0  # cos 2(φ_map - φ_trace)
+        return np.where(f.mask[yi, xi], z, 0.0)
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """A traced polyline; an end is loose when it stopped neither at a start nor at the border."""
+
+    pts: np.ndarray
+    head_loose: bool
+    tail_loose: bool
+
+    def loose(self, tail: bool) -> bool:
+        return self.tail_loose if tail else self.head_loose
+
+    def end(self, tail: bool) -> np.ndarray:
+        return self.pts[-1] if tail else self.pts[0]
+
+    def outward(self, tail: bool, back: int = 4) -> np.ndarray:
+        p = self.pts if tail else self.pts[::-1]
+        d = p[-1] - p[max(0, len(p) - 1 - back)]
+        n = math.hypot(*d)
+        return d / n if n else np.zeros(2)
+
+    def reversed(self) -> _Piece:
+        return _Piece(self.pts[::-1].copy(), self.tail_loose, self.head_loose)
+
+
+def _fmt(p: object) -> str:
+    x, y = p  # type: ignore[misc]
+    return f"({float(x):.0f}, {float(y):.0f})"
+
+
+class _Field:
+    """The maps in the forms the tracer reads: mask, unit direction (ux, uy), overlap, distance to background."""
+
+    def __init__(self, mask: np.ndarray, ux: np.ndarray, uy: np.ndarray, overlap: np.ndarray, near: np.ndarray
+                 ) -> None:  # fmt: skip
+        import cv2
+
+        self.mask, self.ux, self.uy, self.overlap, self.near = mask, ux, uy, overlap, near
+        self.h, self.w = mask.shape
+        self.dist = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, 3)
+
+    def inside(self, p: np.ndarray) -> bool:
+        return 0.0 <= p[0] <= self.w - 1 and 0.0 <= p[1] <= self.h - 1
+
+    def clip(self, p: np.ndarray) -> np.ndarray:
+        return np.array([min(max(p[0], 0.0), self.w - 1.0), min(max(p[1], 0.0), self.h - 1.0)])
+
+    def _ij(self, p: np.ndarray) -> tuple[int, int] | None:
+        x, y = int(round(p[0])), int(round(p[1]))
+        if 0 <= x < self.w and 0 <= y < self.h:
+            return y, x
+        return None
+
+    def on(self, p: np.ndarray) -> bool:
+        ij = self._ij(p)
+        return ij is not None and bool(self.mask[ij])
+
+    def over(self, p: np.ndarray) -> bool:
+        ij = self._ij(p)
+        return ij is not None and bool(self.overlap[ij])
+
+    def near_overlap(self, p: np.ndarray) -> bool:
+        ij = self._ij(p)
+        return ij is not None and bool(self.near[ij])
+
+    def depth(self, p: np.ndarray) -> float:
+        ij = self._ij(p)
+        return float(self.dist[ij]) if ij is not None else 0.0
+
+    def dir_at(self, p: np.ndarray) -> np.ndarray | None:
+        ij = self._ij(p)
+        if ij is None or not self.mask[ij]:
+            return None
+        return np.array([self.ux[ij], self.uy[ij]])
+
+    def centre(self, p: np.ndarray, heading: np.ndarray, reach: int = 12, limit: float = 1.5) -> np.ndarray:
+        """``p`` moved (at most ``limit`` px) toward the middle of the mask along the normal to ``heading``."""
+        nrm = np.array([-heading[1], heading[0]])
+        ks = np.arange(-reach, reach + 1)
+        q = p[None, :] + ks[:, None] * nrm[None, :]
+        xi, yi = np.round(q[:, 0]).astype(int), np.round(q[:, 1]).astype(int)
+        ok = (xi >= 0) & (xi < self.w) & (yi >= 0) & (yi < self.h)
+        on = np.zeros(len(ks), bool)
+        on[ok] = self.mask[yi[ok], xi[ok]]
+        c = reach
+        if not on[c]:
+            return p
+        lo, hi = c, c
+        while lo > 0 and on[lo - 1]:
+            lo -= 1
+        while hi < len(ks) - 1 and on[hi + 1]:
+            hi += 1
+        if lo == 0 or hi == len(ks) - 1:  # wider than the reach: a crossing or a blob, leave it
+            return p
+        shift = 0.5 * (ks[lo] + ks[hi])
+        return p + max(-limit, min(limit, shift)) * nrm
+
+    def local_width(self, p: np.ndarray, back: float = 6.0) -> float:
+        """Twice the largest distance to the background near ``p``: the rope's width there."""
+        x0, y0 = max(0, int(p[0] - back)), max(0, int(p[1] - back))
+        win = self.dist[y0 : int(p[1] + back) + 1, x0 : int(p[0] + back) + 1]
+        return float(2.0 * win.max()) if win.size else 8.0
+
+    def width_along(self, pts: np.ndarray) -> float:
+        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, self.w - 1)
+        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, self.h - 1)
+        d = self.dist[yi, xi]
+        d = d[d > 0]
+        return float(2.0 * np.median(d)) if d.size else 1.0

@@ -1,0 +1,205 @@
+"""The tracing decoder and pipeline on rope maps made from known ropes (tests/paint.py), and the true maps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from paint import loop_rope, paint, random_rope, two_ropes, well_posed
+
+from knotcore.diagram import End
+from perception.decoder import DecodeResult
+from perception.errors import PerceptionError
+from perception.oracle import OracleRopeMaps
+from perception.rope_maps import RopeMaps, direction_map, doubled_angle, overlap_map
+from perception.scene import Scene
+from perception.trace_pipeline import TracePipeline
+from perception.tracer import TraceDecoder, find_starts
+
+
+def _maps(p) -> RopeMaps:
+    return RopeMaps.from_truth(p.scene, p.mask, overlap_map(p.scene, p.mask.shape), p.ends)
+
+
+def _same(result: DecodeResult, truth: Scene) -> bool:
+    return result.scene is not None and result.scene.diagram.canonical() == truth.diagram.canonical()
+
+
+def _clear(scene: Scene, gap: float = 1.5) -> bool:
+    """No rope comes within ``gap`` widths of rope (itself included, beyond 4 widths of arc) away from a
+    crossing, no bend is sharper than a quarter turn per two widths, and no passage turns by more than 35
+    degrees under the other: random curves make hairpins whose legs touch and loops whose tip hides under
+    another rope, which the tracer does not follow (docs/perception.md, its limits)."""
+    pts, arcs, ids = [], [], []
+    for k, rope in enumerate(scene.ropes):
+        p = rope.polyline
+        cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+        keep = np.searchsorted(cum, np.arange(0.0, cum[-1], 3.0))
+        pts.append(p[keep]), arcs.append(cum[keep]), ids.append(np.full(len(keep), k))
+    width = max(rope.width for rope in scene.ropes)
+    for q in pts:  # and no bend sharper than a quarter turn per two widths (a rope is not that limp)
+        t = np.diff(q, axis=0)
+        ang = np.unwrap(np.arctan2(t[:, 1], t[:, 0]))
+        k = max(1, int(2 * width / 3.0))
+        if len(ang) > k and np.abs(ang[k:] - ang[:-k]).max() > np.pi / 2:
+            return False
+    for c in scene.crossings.values():  # nor a passage that turns by more than 35 degrees under the other
+        for q in (c.over, c.under):
+            poly = scene.ropes[q.strand].polyline
+            cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poly, axis=0).T))])
+            a0, a1 = q.arc_length - 1.5 * width, q.arc_length + 1.5 * width
+            pa = [np.interp(t, cum, poly[:, k]) for t in (a0, q.arc_length, a1) for k in (0, 1)]
+            u, v = np.subtract(pa[2:4], pa[0:2]), np.subtract(pa[4:6], pa[2:4])
+            cos = float(u @ v) / max(1e-9, float(np.hypot(*u) * np.hypot(*v)))
+            if cos < np.cos(np.radians(35.0)):
+                return False
+    p, a, r = np.vstack(pts), np.concatenate(arcs), np.concatenate(ids)
+    d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
+    far = (r[:, None] != r[None, :]) | (np.abs(a[:, None] - a[None, :]) > 4 * width)
+    close = far & (d < gap * width)
+    centres = np.array([c.centre for c in scene.crossings.values()]).reshape(-1, 2)
+    if len(centres):
+        near = np.hypot(p[:, None, 0] - centres[None, :, 0], p[:, None, 1] - centres[None, :, 1]).min(1) < 3 * width
+        close &= ~near[:, None] & ~near[None, :]
+    return not close.any()
+
+
+def _scenes(kind: str, seed: int, want: int) -> list:
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < want:
+        if kind == "one":
+            ropes = [random_rope(rng, n_points=7)]
+        else:
+            ropes = [random_rope(rng, n_points=4, out_of_view=kind == "two-out") for _ in range(2)]
+        try:
+            p = paint(ropes)
+        except Exception:  # a degenerate random curve (knotcore refuses it): draw another
+            continue
+        if well_posed(p.scene, min_angle=30.0, min_gap=1.5, end_gap=1.5) and _clear(p.scene):
+            out.append(p)
+    return out
+
+
+# ---------------------------------------------------------------------- the maps
+def test_doubled_angle_ignores_the_sense():
+    t = np.array([[1.0, 0.0], [0.0, 2.0], [1.0, 1.0], [-1.0, -1.0]])
+    d = doubled_angle(t)
+    assert np.allclose(d, [[1, 0], [-1, 0], [0, 1], [0, 1]])
+    assert np.allclose(doubled_angle(-t), d)
+
+
+def test_direction_map_follows_the_upper_passage():
+    a = np.array([[20.0, 100.0, 0.0], [300.0, 100.0, 0.0]])  # horizontal, below
+    b = np.array([[150.0, 20.0, 1.0], [150.0, 200.0, 1.0]])  # vertical, above
+    scene = Scene.from_polylines([a, b], widths=[10.0, 10.0])
+    d = direction_map(scene, (320, 640))
+    assert np.allclose(d[100, 60], [1, 0, 1]) and np.allclose(d[60, 150], [-1, 0, 1])
+    assert np.allclose(d[100, 150], [-1, 0, 1])  # the crossing shows the vertical (over) rope
+    assert d[250, 400, 2] == 0
+    scene2 = Scene.from_polylines([a * [1, 1, 0] + [0, 0, 2], b * [1, 1, 0]], widths=[10.0, 10.0])
+    assert np.allclose(direction_map(scene2, (320, 640))[100, 150], [1, 0, 1])
+
+
+def test_rope_maps_check_their_shapes():
+    z = np.zeros((4, 6), np.float32)
+    with pytest.raises(PerceptionError, match="direction map"):
+        RopeMaps(z, np.zeros((4, 6, 3)), z, z)
+    with pytest.raises(PerceptionError, match="ends map"):
+        RopeMaps(z, np.zeros((4, 6, 2)), z, np.zeros((4, 5)))
+    pic = RopeMaps(z, np.zeros((4, 6, 2)), z, z).picture()
+    assert pic.shape == (4, 6, 3) and pic.dtype == np.uint8 and not pic.any()
+
+
+# ---------------------------------------------------------------------- the decoder
+def test_loop_is_traced_exactly():
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_maps(p))
+    assert _same(r, p.scene) and not r.warnings, (r.scene and r.scene.code, r.warnings)
+    assert r.scene.code == "U1- O1-" and r.scene.source == "tracer"
+    st = r.scene.diagram.strands[0]
+    assert (st.head, st.tail) == (End.FREE, End.FREE)
+    rope = r.scene.ropes[0]
+    assert abs(rope.width - 10.0) < 2.5
+    assert abs(rope.length - p.scene.ropes[0].length) < 0.05 * p.scene.ropes[0].length
+    truth, got = p.scene.crossings[1], r.scene.crossings[1]
+    assert np.hypot(truth.centre[0] - got.centre[0], truth.centre[1] - got.centre[1]) < 4.0
+
+
+def test_two_ropes_out_of_view():
+    p = paint(two_ropes())
+    r = TraceDecoder()(_maps(p))
+    assert _same(r, p.scene), (p.scene.code, r.scene and r.scene.code, r.warnings)
+    for st in r.scene.diagram.strands:
+        assert (st.head, st.tail) == (End.OUT_OF_VIEW, End.OUT_OF_VIEW)
+
+
+@pytest.mark.parametrize("kind, seed", [("one", 1), ("two-in", 2), ("two-out", 3)])
+def test_random_scenes_traced_exactly(kind, seed):
+    scenes = _scenes(kind, seed, 6)
+    got = [TraceDecoder()(_maps(p)) for p in scenes]
+    good = sum(_same(r, p.scene) for r, p in zip(got, scenes))
+    assert good == len(scenes), [(p.scene.code, r.scene and r.scene.code, r.warnings) for r, p in zip(got, scenes)]
+    assert sum(len(p.scene.crossings) for p in scenes) > 0
+
+
+def test_a_rope_hidden_in_the_middle_is_joined():
+    p = paint([loop_rope()])
+    maps = _maps(p)
+    rope = maps.rope.copy()
+    rope[:, 590:620] = 0  # an object over the rope's right-hand part, away from the crossing
+    hidden = RopeMaps(rope, maps.direction, maps.overlap, maps.ends)
+    r = TraceDecoder()(hidden)
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert r.scene.diagram.n_strands == 1
+
+
+def test_mirror_image_flips_every_crossing():
+    p = paint([loop_rope()])
+    maps = _maps(p)
+    flipped = RopeMaps(maps.rope[::-1], maps.direction[::-1] * [1, -1], maps.overlap[::-1], maps.ends[::-1])
+    a, b = TraceDecoder()(maps).scene, TraceDecoder()(flipped).scene
+    assert [int(a.diagram.sign(c)) for c in a.diagram.crossings] == [
+        -int(b.diagram.sign(c)) for c in b.diagram.crossings
+    ]
+
+
+def test_no_rope_is_no_scene_with_a_reason():
+    z = np.zeros((320, 640), np.float32)
+    r = TraceDecoder()(RopeMaps(z, np.zeros((320, 640, 2), np.float32), z, z))
+    assert r.scene is None and "no rope" in r.warnings[0]
+    with pytest.raises(PerceptionError, match="RopeMaps"):
+        TraceDecoder()(np.zeros((320, 640)))
+
+
+def test_starts_are_ends_and_border_crossings():
+    p = paint(two_ropes())
+    starts = find_starts(p.mask > 0, p.ends)
+    assert sorted(s.kind for s in starts) == ["border"] * 4
+    q = paint([loop_rope()])
+    assert sorted(s.kind for s in find_starts(q.mask > 0, q.ends)) == ["end", "end"]
+
+
+# ---------------------------------------------------------------------- the pipeline
+class _Sample:
+    def __init__(self, p) -> None:
+        self.image, self.gradient, self.mask, self.ends, self.scene = p.image, p.gradient, p.mask, p.ends, p.scene
+        self.overlap = overlap_map(p.scene, p.mask.shape)
+        self.boxes = np.array([b.xyxy for b in p.boxes]).reshape(-1, 4)
+
+
+def test_pipeline_on_true_maps_reports_boxes_labels_and_scene_type():
+    p = paint(two_ropes())
+    r = TracePipeline(OracleRopeMaps(_Sample(p)))(p.image)
+    assert _same(r, p.scene)
+    assert r.details["scene_type"]["chosen"] == "two-rope" and r.details["n_ropes"] == 2
+    assert len(r.details["boxes"]) == len(p.scene.crossings) == len(r.labels)
+    for k, label in r.labels.items():
+        assert r.details["boxes"][k][:4] == pytest.approx(r.scene.crossings[label].box)
+
+
+def test_pipeline_refuses_a_model_that_returns_something_else():
+    p = paint([loop_rope()])
+    with pytest.raises(PerceptionError, match="expected RopeMaps"):
+        TracePipeline(lambda image: np.zeros((320, 640)))(p.image)
+    with pytest.raises(PerceptionError, match="scene-type rule"):
+        TracePipeline(lambda image: None, rule="mine")
