@@ -31,6 +31,8 @@ Metrics (per scene in the JSON lines, aggregated in the tables):
 - exact: the decoded diagram equals the true one up to relabelling: ``Diagram.canonical()`` equal (crossing
   sequences, over/under, signs, strand order and ends), as in ``tests/test_decoder.py``. ``exact~`` also
   allows another strand order or direction (``canonical(strand_order=True, reversal=True)``).
+- hidden: whether an object hides part of a rope in the scene (:func:`rope_hidden`); the targets also give
+  the one-rope exact match on the scenes where nothing is hidden.
 - scene type: both rules' answers (``seed``, ``extended``) against the truth (one rope: ``one-rope``; two:
   ``two-rope``).
 - latency of the whole ``pipeline`` call per 640x320 frame (``time.perf_counter``, after 3 warm-up frames,
@@ -122,6 +124,22 @@ def _unsigned_cos(a: Sequence[float], b: Sequence[float]) -> float:
 def over_is_right(decoded_over: Sequence[float], true_over: Sequence[float], true_under: Sequence[float]) -> bool:
     """Whether the decoded over passage's tangent is nearer in direction to the true over's than the under's."""
     return _unsigned_cos(decoded_over, true_over) > _unsigned_cos(decoded_over, true_under)
+
+
+def rope_hidden(scene, mask: np.ndarray) -> bool:
+    """Whether an object hides part of a rope: the true ropes, drawn with their widths, cover a patch of
+    more than two rope widths squared that is over 3 px from every visible rope pixel."""
+    import cv2
+
+    from perception.rope_maps import direction_map
+
+    if mask is None or not scene.ropes:
+        return False
+    drawn = direction_map(scene, np.shape(mask))[..., 2] > 0
+    grown = cv2.dilate((np.asarray(mask) > 0).astype(np.uint8), np.ones((7, 7), np.uint8)) > 0
+    n, _, stats, _ = cv2.connectedComponentsWithStats((drawn & ~grown).astype(np.uint8), connectivity=8)
+    width = max(r.width for r in scene.ropes)
+    return bool(n > 1 and (stats[1:, cv2.CC_STAT_AREA] > 2 * width * width).any())
 
 
 def scene_metrics(result: DecodeResult, truth, kind: str) -> dict[str, Any]:
@@ -403,6 +421,12 @@ def targets(rows_by_config: Mapping[str, Sequence[Mapping[str, Any]]]) -> list[s
             v = 100.0 * one5["exact"] / one5["n"]
             out.append(f"- {config}: exact match, one rope, <= 5 crossings: {v:.1f}% ({one5['exact']}/{one5['n']}); "
                        f"target >= 90%: {_verdict(v, 90)}")  # fmt: skip
+        clear = aggregate(r for r in rows if r["kind"] == "one" and r["true"] <= 5 and r.get("hidden") is False)
+        if clear["n"]:
+            v = 100.0 * clear["exact"] / clear["n"]
+            rest = _frac(one5["exact"] - clear["exact"], one5["n"] - clear["n"])
+            out.append(f"  - of which no rope hidden by an object: {v:.1f}% ({clear['exact']}/{clear['n']}); "
+                       f"some rope hidden: {rest}")  # fmt: skip
         if a["ou_total"]:
             v = 100.0 * a["ou_right"] / a["ou_total"]
             out.append(f"- {config}: over/under per decoded, matched crossing: {v:.1f}% "
@@ -504,6 +528,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 truth = _Truth(sample)
                 kind = sample.meta.get("kind", "one" if ds.manifest["options"]["ropes"] == 1 else "two-?")
                 runs: dict[str, tuple[DecodeResult, dict[str, float]]] = {}
+                hidden = rope_hidden(truth.scene, truth.mask)
                 if "oracle" in wanted and key(folder, sid, "oracle") not in done:
                     runs["oracle"] = run_oracle_timed(truth)
                 if "trace-oracle" in wanted and key(folder, sid, "trace-oracle") not in done:
@@ -514,15 +539,28 @@ def main(argv: Sequence[str] | None = None) -> int:
                     runs.update({c: v for c, v in run_networks(models, truth).items() if c in wanted})
                 for config, (res, timing) in runs.items():
                     row = {"set": folder, "id": sid, "config": config, "weights": key(folder, sid, config)[3],
-                           "kind": kind, **scene_metrics(res, truth.scene, kind), **timing}  # fmt: skip
+                           "kind": kind, "hidden": hidden, **scene_metrics(res, truth.scene, kind),
+                           **timing}  # fmt: skip
                     done[key(folder, sid, config)] = row
                     fh.write(json.dumps(row) + "\n")
                 fh.flush()
 
     rows_by_config: dict[str, list[dict[str, Any]]] = {}
+    hidden_of: dict[tuple[str, str], bool] = {}  # rows written before the field existed get it here
     for config in CONFIGS:
-        rows = [done.get(key(folder, sid, config)) for folder, _, ids in sets for sid in ids]
-        rows_by_config[config] = [r for r in rows if r is not None]
+        rows = []
+        for folder, ds, ids in sets:
+            for sid in ids:
+                row = done.get(key(folder, sid, config))
+                if row is None:
+                    continue
+                if "hidden" not in row:
+                    if (folder, sid) not in hidden_of:
+                        sample = ds.sample(sid)
+                        hidden_of[folder, sid] = rope_hidden(sample.scene, sample.mask)
+                    row = {**row, "hidden": hidden_of[folder, sid]}
+                rows.append(row)
+        rows_by_config[config] = rows
     print(f"\nweights: {weights_dir} hash {whash}; rope-maps network {rhash}")
     if info is not None:
         for name, f in info["files"].items():

@@ -4,7 +4,9 @@ Beyond the seed. Instead of reading the order of passages from a global colour r
 followed through the image:
 
 1. *Starts*: rope ends (blobs of the end map on the rope mask) and places where the rope mask meets the
-   image border (a rope that runs out of view).
+   image border (a rope that runs out of view). Rope that no trace from a start reaches (an end the end
+   map missed, or a stretch between two objects) is traced both ways from its middle, so the end map
+   helps but is not needed.
 2. *Tracing*, from the start nearest the left edge: step ``step`` px along the direction map, choosing
    the sign that continues the current heading, and re-centre across the rope (the middle of the mask
    along the normal). Where the map disagrees with the heading by more than ``turn_limit`` degrees, the
@@ -122,27 +124,27 @@ class TraceDecoder:
         field = _Field(mask.astype(bool), np.cos(phi), np.sin(phi), overlap > 0, near)
         starts = find_starts(mask, maps.ends, threshold=self.threshold)
         warnings: list[str] = []
-        if not starts:
-            return DecodeResult(None, ("the rope has no visible end and does not reach the border: cannot trace it",))
         # per start: 0 free, 1 taken, 2 the start of a trace that got lost (a later trace may end there and
         # replace it: tracing the same rope from its other end often passes where the first trace failed)
         state = [0] * len(starts)
         owner: dict[int, int] = {}
         pieces: list[_Piece | None] = []
+        done = np.zeros((h, w, 3), np.float32)  # ropes traced from start to start: no later trace runs along them
         for i in sorted(range(len(starts)), key=lambda i: starts[i].point):
             if state[i]:
                 continue
             state[i] = 1
             p0, h0 = self._start_heading(field, starts[i])
-            pts, hit = self._trace(field, p0, h0, starts, state)
+            pts, hit = self._trace(field, p0, h0, starts, state, done)
             if hit is not None:
                 if state[hit] == 2:
                     pieces[owner.pop(hit)] = None
                 state[hit] = 1
+                draw_rope(done, pts, max(3.0, 0.8 * field.width_along(pts)))
             else:
                 state[i], owner[i] = 2, len(pieces)
             pieces.append(_Piece(pts, False, hit is None))
-        pieces = [q for q in pieces if q is not None and len(q.pts) >= 3]
+        pieces = self._once([q for q in pieces if q is not None and len(q.pts) >= 3], field)
         used = [st != 0 for st in state]
         pieces += self._untraced(field, pieces, starts, used)
         pieces = [q for q in pieces if len(q.pts) >= 3]
@@ -162,12 +164,16 @@ class TraceDecoder:
         polylines = [r[:, :3].copy() for r in rows]
         widths = [float(r[0, 3]) for r in rows]
         rng = np.random.default_rng(0)
-        for q in polylines:  # pixel-grid coordinates make exact degeneracies likely (knotcore.curve)
-            q[:, :2] += rng.uniform(-1e-6, 1e-6, size=(len(q), 2))
+        for q in polylines:  # pixel-grid coordinates make exact degeneracies likely (knotcore.curve), and
+            q[:, :2] += rng.uniform(-1e-6, 1e-6, size=(len(q), 2))  # equal heights would be refused
+            q[:, 2] += rng.uniform(-1e-3, 1e-3, size=len(q))
         try:
             scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
         except KnotcoreError as e:
             return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"))
+        scene, unsure = _with_confidence(scene, polylines)
+        for label in unsure:
+            warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
         return DecodeResult(scene, tuple(warnings))
 
     # ------------------------------------------------------------------ tracing
@@ -185,6 +191,44 @@ class TraceDecoder:
         ahead = [f.depth(p + k * u) for k in (4, 8, 12)], [f.depth(p - k * u) for k in (4, 8, 12)]
         return p, (u if sum(ahead[0]) >= sum(ahead[1]) else -u)
 
+    def _once(self, pieces: list[_Piece], f: _Field) -> list[_Piece]:
+        """The pieces with every stretch that runs along an earlier piece cut out: no rope is traced twice.
+        Whole traces (start to start) come first, then the others, longest first; of each later piece the
+        longest stretch off the earlier ones is kept, and a cut end is loose."""
+        order = sorted(pieces, key=lambda q: (q.head_loose or q.tail_loose, -len(q.pts)))
+        width = float(np.median([f.width_along(q.pts) for q in order])) if order else 8.0
+        traced = np.zeros((f.h, f.w, 3), np.float32)
+        cos_limit = math.cos(2 * math.radians(self.turn_limit))
+        out = []
+        for q in order:
+            t = np.gradient(q.pts, axis=0)
+            c2, s2 = t[:, 0] ** 2 - t[:, 1] ** 2, 2 * t[:, 0] * t[:, 1]
+            n = np.hypot(c2, s2)
+            n[n == 0] = 1.0
+            xi = np.clip(np.round(q.pts[:, 0]).astype(int), 0, f.w - 1)
+            yi = np.clip(np.round(q.pts[:, 1]).astype(int), 0, f.h - 1)
+            tr = traced[yi, xi]
+            along = (tr[:, 2] > 0) & ((tr[:, 0] * c2 + tr[:, 1] * s2) / n > cos_limit)
+            if not along.any():
+                out.append(q)
+                draw_rope(traced, q.pts, max(3.0, 0.8 * width))
+                continue
+            free = ~along
+            best, start = (0, 0), None  # the longest run of points off the traced rope
+            for k, ok in enumerate(np.append(free, False)):
+                if ok and start is None:
+                    start = k
+                elif not ok and start is not None:
+                    if k - start > best[1] - best[0]:
+                        best = (start, k)
+                    start = None
+            lo, hi = best
+            if hi - lo >= 3:
+                kept = _Piece(q.pts[lo:hi].copy(), q.head_loose or lo > 0, q.tail_loose or hi < len(q.pts))
+                out.append(kept)
+                draw_rope(traced, kept.pts, max(3.0, 0.8 * width))
+        return out
+
     def _untraced(self, f: _Field, pieces: list[_Piece], starts: list[Start], used: list[bool]) -> list[_Piece]:
         """Pieces of rope that no trace from a start covered (between two hidden stretches): traced both
         ways from their middle."""
@@ -199,7 +243,7 @@ class TraceDecoder:
         for _ in range(8):
             for q in pieces + out:
                 cv2.polylines(covered, [np.round(q.pts).astype(np.int32)], False, 1, int(2 * width + 3))
-            rest = (f.mask & (covered == 0)).astype(np.uint8)
+            rest = (f.mask & (covered == 0) & ~f.near).astype(np.uint8)  # seeds away from crossings
             n, labels, stats, _ = cv2.connectedComponentsWithStats(rest, connectivity=8)
             big = [k for k in range(1, n) if stats[k, cv2.CC_STAT_AREA] >= 4 * width * width]
             if not big:
@@ -230,6 +274,9 @@ class TraceDecoder:
         also stops, loose, once it runs along traced rope for three steps: no rope is traced twice."""
         pts = [p.copy()]
         along = 0
+        mine = np.zeros((f.h, f.w, 3), np.float32)
+        mine_width = max(3.0, 0.8 * f.local_width(p))
+        cos_along = math.cos(2 * math.radians(self.turn_limit))
         origin = p.copy()
         gap, length, cos_limit = 0.0, 0.0, math.cos(math.radians(self.turn_limit))
         cos_bend = math.cos(math.radians(self.bend_limit))
@@ -281,17 +328,21 @@ class TraceDecoder:
                 pts.append(p.copy())
                 if gap > self.max_gap:
                     return np.array(pts[:last_on], float).reshape(-1, 2), None
-            if traced is not None:
-                ij = f._ij(p)
-                t = traced[ij] if ij is not None else None
-                if t is not None and t[2] > 0:
-                    c2 = heading[0] * heading[0] - heading[1] * heading[1]
-                    s2 = 2.0 * heading[0] * heading[1]
-                    along = along + 1 if t[0] * c2 + t[1] * s2 > math.cos(2 * math.radians(self.turn_limit)) else 0
-                else:
-                    along = 0
-                if along >= 3:
-                    return np.array(pts[: max(1, len(pts) - 3)], float).reshape(-1, 2), None
+            # never run along rope traced before, by another trace or (a loop gone round twice) this one
+            lag = 6
+            if len(pts) > lag + 1:
+                a, b = pts[-lag - 2], pts[-lag - 1]
+                if a[0] != b[0] or a[1] != b[1]:
+                    draw_rope(mine, np.array([a, b]), mine_width)
+            ij = f._ij(p)
+            seen = [m[ij] for m in (traced, mine) if m is not None] if ij is not None else []
+            c2, s2 = heading[0] * heading[0] - heading[1] * heading[1], 2.0 * heading[0] * heading[1]
+            if any(t[2] > 0 and t[0] * c2 + t[1] * s2 > cos_along for t in seen):
+                along += 1
+            else:
+                along = 0
+            if along >= 3:
+                return np.array(pts[: max(1, len(pts) - 3)], float).reshape(-1, 2), None
             if length > 2 * self.end_radius:
                 hit = self._nearest(starts, p, origin, used)
                 if hit is not None:
@@ -333,12 +384,14 @@ class TraceDecoder:
                     pa, pb = pieces[a].end(ta), pieces[b].end(tb)
                     gap = pb - pa
                     dist = math.hypot(*gap)
-                    if dist > self.max_join or dist == 0:
+                    if dist > self.max_join:
                         continue
                     ha, hb = pieces[a].outward(ta), pieces[b].outward(tb)
-                    # across a gap the ends face each other; a short gap may hide a bend (a U-turn)
+                    # across a gap the ends face each other; a short gap may hide a bend (a U-turn); ends
+                    # that touch are one rope whatever their directions
                     least = -0.5 if dist <= self.max_turn_join else 0.5
-                    if ha @ gap / dist < least or -(hb @ gap) / dist < least:
+                    touching = dist <= 2.0 * self.end_radius
+                    if not touching and (ha @ gap / dist < least or -(hb @ gap) / dist < least):
                         continue
                     if best is None or dist < best[0]:
                         best = (dist, a, ta, b, tb)
@@ -374,6 +427,26 @@ class TraceDecoder:
         cos = np.abs(f.ux[yi, xi] * t[:, 0] + f.uy[yi, xi] * t[:, 1])
         z = 2.0 * cos * cos - 1.0  # cos 2(φ_map - φ_trace)
         return np.where(f.mask[yi, xi], z, 0.0)
+
+
+def _with_confidence(scene: Scene, polylines: list[np.ndarray], sure: float = 0.5) -> tuple[Scene, list[int]]:
+    """The scene with each crossing's confidence ``min(1, dz / sure)``, ``dz`` the height difference of its
+    passages (the direction map's agreement with each); and the labels of crossings below 0.2."""
+    import dataclasses
+
+    from perception.scene import arc_lengths
+
+    def height(q) -> float:
+        p = polylines[q.strand]
+        return float(np.interp(q.arc_length, arc_lengths(p[:, :2]), p[:, 2]))
+
+    crossings, unsure = {}, []
+    for label, c in scene.crossings.items():
+        conf = float(np.clip((height(c.over) - height(c.under)) / sure, 0.0, 1.0))
+        crossings[label] = dataclasses.replace(c, confidence=conf)
+        if conf < 0.2:
+            unsure.append(label)
+    return dataclasses.replace(scene, crossings=crossings), unsure
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--crossings", type=int, default=DEFAULT_SCENE["crossings"], help="1-8 (one rope), 1-6 (two)")
     p.add_argument("--ends", choices=("free", "out"), default="free", help="two ropes: ends in view or out of view")
     p.add_argument("--oracle", action="store_true", help="perceive from the ropes' links instead of the camera image")
+    p.add_argument(
+        "--vision",
+        choices=("trace", "seed"),
+        default="trace",
+        help="the vision pipeline without --oracle: trace (default) or the seed's",
+    )
     p.add_argument("--strategy", default="paper", help="a moves strategy: paper, wakamatsu, optimal")
     p.add_argument(
         "--max-steps", type=int, default=None, help="step budget in moves (default: max(12, 3 x the optimal plan))"
@@ -67,7 +73,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from perception.errors import PerceptionError
 
         try:
-            perceiver = VisionPerceiver()
+            perceiver = VisionPerceiver(method=args.vision)
         except PerceptionError as e:
             return _error(f"the vision pipeline could not start ({e}); use --oracle to run without it")
 

@@ -133,15 +133,25 @@ class OraclePerceiver:
 
 
 class VisionPerceiver:
-    """The vision pipeline (:class:`perception.pipeline.Pipeline`) on the rendered image."""
+    """The vision pipeline on the rendered image: the tracing pipeline
+    (:class:`perception.trace_pipeline.TracePipeline`, ``method="trace"``, default) or the seed's
+    (:class:`perception.pipeline.Pipeline`, ``method="seed"``), with the shipped weights; or any
+    ``pipeline`` (image -> DecodeResult) given."""
 
     name = "vision"
 
-    def __init__(self, pipeline: Any | None = None) -> None:
+    def __init__(self, pipeline: Any | None = None, *, method: str = "trace") -> None:
         if pipeline is None:
-            from perception.pipeline import Pipeline
+            if method == "trace":
+                from perception.trace_pipeline import TracePipeline
 
-            pipeline = Pipeline.default()
+                pipeline = TracePipeline.default()
+            elif method == "seed":
+                from perception.pipeline import Pipeline
+
+                pipeline = Pipeline.default()
+            else:
+                raise ValueError(f"method must be 'trace' or 'seed', got {method!r}")
         self.pipeline = pipeline
 
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
