@@ -51,15 +51,19 @@ class Start:
     inward: tuple[float, float] = (0.0, 0.0)
 
 
-def find_starts(rope: np.ndarray, ends: np.ndarray, *, threshold: float = 0.5, min_area: int = 4) -> list[Start]:
-    """Rope ends (end-map blobs on or next to the rope mask) and border crossings of the rope mask."""
+def find_starts(
+    rope: np.ndarray, ends: np.ndarray, *, threshold: float = 0.5, end_threshold: float | None = None, min_area: int = 4
+) -> list[Start]:
+    """Rope ends (end-map blobs above ``end_threshold``, default ``threshold``, on or next to the rope mask)
+    and border crossings of the rope mask (``rope > threshold``)."""
     import cv2
 
+    end_threshold = threshold if end_threshold is None else end_threshold
     mask = (np.asarray(rope) > threshold).astype(np.uint8)
     h, w = mask.shape
     out: list[Start] = []
     near = cv2.dilate(mask, np.ones((7, 7), np.uint8))
-    blobs = ((np.asarray(ends) > threshold) & (near > 0)).astype(np.uint8)
+    blobs = ((np.asarray(ends) > end_threshold) & (near > 0)).astype(np.uint8)
     n, _, stats, cents = cv2.connectedComponentsWithStats(blobs, connectivity=8)
     for k in range(1, n):
         if stats[k, cv2.CC_STAT_AREA] >= min_area:
@@ -94,6 +98,8 @@ class TraceDecoder:
     """
 
     threshold: float = 0.5
+    overlap_threshold: float = 0.3
+    end_threshold: float = 0.3
     step: float = 3.0
     turn_limit: float = 25.0
     bend_limit: float = 70.0
@@ -119,10 +125,10 @@ class TraceDecoder:
             return DecodeResult(None, ("no rope is visible: the rope map is empty",))
         d = np.asarray(maps.direction, dtype=np.float64)
         phi = 0.5 * np.arctan2(d[..., 1], d[..., 0])
-        overlap = (np.asarray(maps.overlap) > self.threshold).astype(np.uint8)
+        overlap = (np.asarray(maps.overlap) > self.overlap_threshold).astype(np.uint8)
         near = cv2.dilate(overlap, np.ones((5, 5), np.uint8)) > 0  # the network's overlaps are a little small
         field = _Field(mask.astype(bool), np.cos(phi), np.sin(phi), overlap > 0, near)
-        starts = find_starts(mask, maps.ends, threshold=self.threshold)
+        starts = find_starts(mask, maps.ends, threshold=self.threshold, end_threshold=self.end_threshold)
         warnings: list[str] = []
         # per start: 0 free, 1 taken, 2 the start of a trace that got lost (a later trace may end there and
         # replace it: tracing the same rope from its other end often passes where the first trace failed)
@@ -293,7 +299,7 @@ class TraceDecoder:
                     turn = math.atan2(heading[0] * new[1] - heading[1] * new[0], heading @ new)
                     omega = 0.7 * omega + 0.3 * turn
                     heading, steered = new, True
-                elif not f.near_overlap(p) and u @ heading >= cos_bend:  # a sharp bend: turn with it
+                elif u @ heading >= cos_bend and not (f.near_overlap(p) or f.wide(p, heading)):  # a sharp bend
                     turn = math.atan2(heading[0] * u[1] - heading[1] * u[0], heading @ u)
                     omega = 0.7 * omega + 0.3 * turn
                     heading, steered = u, True
@@ -512,6 +518,20 @@ class _Field:
     def near_overlap(self, p: np.ndarray) -> bool:
         ij = self._ij(p)
         return ij is not None and bool(self.near[ij])
+
+    def wide(self, p: np.ndarray, heading: np.ndarray, factor: float = 1.6) -> bool:
+        """Whether the mask across ``p`` (along the normal to ``heading``) is much wider than the rope there:
+        another passage crosses (a bend keeps the rope's width)."""
+        nrm = np.array([-heading[1], heading[0]])
+        width = self.local_width(p - 4.0 * heading)
+        reach = int(2 * width) + 2
+        run = 0
+        for sign in (1.0, -1.0):
+            for k in range(1, reach + 1):
+                if not self.on(p + sign * k * nrm):
+                    break
+                run += 1
+        return run + 1 > factor * width
 
     def depth(self, p: np.ndarray) -> float:
         ij = self._ij(p)
