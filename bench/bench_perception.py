@@ -168,7 +168,11 @@ def scene_metrics(result: DecodeResult, truth, kind: str) -> dict[str, Any]:
         count_ok = len(d) == len(t)
         ends_ok = strands_ok and all((a.head, a.tail) == (b.head, b.tail) for a, b in zip(d.strands, t.strands))
         exact = d.canonical() == t.canonical()
-        loose = exact or d.canonical(strand_order=True, reversal=True) == t.canonical(strand_order=True, reversal=True)
+        # (another strand order or direction: only for few strands, the variants grow as n! 2^n)
+        loose = exact or (
+            d.n_strands <= 4
+            and d.canonical(strand_order=True, reversal=True) == t.canonical(strand_order=True, reversal=True)
+        )
     st = result.details.get("scene_type", {})
     want = "one-rope" if kind == "one" else "two-rope"
     return {

@@ -108,6 +108,8 @@ class TraceDecoder:
     max_turn_join: float = 90.0
     end_radius: float = 10.0
     min_rope_area: int = 60
+    min_piece: float = 4.0
+    close: int = 3
     max_length: float = 6000.0
 
     def __call__(self, maps: RopeMaps) -> DecodeResult:
@@ -118,6 +120,8 @@ class TraceDecoder:
             raise PerceptionError(f"the tracing decoder reads RopeMaps, got {type(maps).__name__}")
         h, w = maps.shape
         mask = (np.asarray(maps.rope) > self.threshold).astype(np.uint8)
+        if self.close > 1:  # a network's rope map can be hollow along a wide rope: close it
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (self.close,) * 2))
         n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < self.min_rope_area)
         mask[np.isin(labels, small[small > 0])] = 0
@@ -155,6 +159,13 @@ class TraceDecoder:
         pieces += self._untraced(field, pieces, starts, used)
         pieces = [q for q in pieces if len(q.pts) >= 3]
         traces, dangling = self._join(pieces)
+        # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
+        width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
+        keep = [k for k, p in enumerate(traces) if not (dangling[k] and _length(p) < self.min_piece * width
+                                                         and self._both_loose(p, starts))]  # fmt: skip
+        if len(keep) < len(traces):
+            warnings.append(f"{len(traces) - len(keep)} short piece(s) of rope with no end in view dropped")
+            traces, dangling = [traces[k] for k in keep], [dangling[k] for k in keep]
         for pts, dang in zip(traces, dangling):
             if dang:
                 warnings.append(f"the rope traced from {_fmt(pts[0])} ends at {_fmt(pts[-1])}, not at an end or "
@@ -175,9 +186,16 @@ class TraceDecoder:
             q[:, 2] += rng.uniform(-1e-3, 1e-3, size=len(q))
         try:
             scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+            # second pass: each crossing decided by the direction map over the whole spot where the two
+            # passages overlap (steadier than the heights at the few vertices nearest the crossing)
+            votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
+            if any(v < 0 for v in votes.values()):
+                polylines = _set_heights(polylines, scene, votes)
+                scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+                votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
         except KnotcoreError as e:
             return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"))
-        scene, unsure = _with_confidence(scene, polylines)
+        scene, unsure = _with_confidence(scene, votes)
         for label in unsure:
             warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
         return DecodeResult(scene, tuple(warnings))
@@ -409,6 +427,13 @@ class TraceDecoder:
             joined = _Piece(np.vstack([qa.pts, qb.pts]), qa.head_loose, qb.tail_loose)
             pieces = [q for k, q in enumerate(pieces) if k not in (a, b)] + [joined]
 
+    def _both_loose(self, pts: np.ndarray, starts: list[Start]) -> bool:
+        """Whether neither end of a traced polyline is at a start (a rope end or the border)."""
+        for p in (pts[0], pts[-1]):
+            if any(math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius for s in starts):
+                return False
+        return True
+
     def _nearest(self, starts: list[Start], p: np.ndarray, origin: np.ndarray, used: list[bool], border: bool = False
                  ) -> int | None:  # fmt: skip
         best, best_d = None, self.end_radius * (2.0 if border else 1.0)
@@ -435,20 +460,45 @@ class TraceDecoder:
         return np.where(f.mask[yi, xi], z, 0.0)
 
 
-def _with_confidence(scene: Scene, polylines: list[np.ndarray], sure: float = 0.5) -> tuple[Scene, list[int]]:
-    """The scene with each crossing's confidence ``min(1, dz / sure)``, ``dz`` the height difference of its
-    passages (the direction map's agreement with each); and the labels of crossings below 0.2."""
-    import dataclasses
+def _vote(f: _Field, direction: np.ndarray, c, scene: Scene) -> float:
+    """How much better the direction map agrees with the over passage than with the under one, in [-2, 2],
+    over the pixels of the rope mask within half a rope width of the crossing."""
+    from perception.rope_maps import doubled_angle
 
+    r = 0.5 * max(scene.ropes[c.over.strand].width, scene.ropes[c.under.strand].width)
+    x, y = c.centre
+    x0, x1 = max(0, int(x - r)), min(f.w, int(x + r) + 1)
+    y0, y1 = max(0, int(y - r)), min(f.h, int(y + r) + 1)
+    ys, xs = np.mgrid[y0:y1, x0:x1]
+    disc = ((xs - x) ** 2 + (ys - y) ** 2 <= r * r) & f.mask[y0:y1, x0:x1]
+    if not disc.any():
+        return 0.0
+    mean = direction[y0:y1, x0:x1][disc].mean(axis=0)
+    return float(mean @ doubled_angle(np.array(c.over.tangent)) - mean @ doubled_angle(np.array(c.under.tangent)))
+
+
+def _set_heights(polylines: list[np.ndarray], scene: Scene, votes: dict[int, float]) -> list[np.ndarray]:
+    """Copies of the polylines whose heights near each crossing put the passage the vote favours on top."""
     from perception.scene import arc_lengths
 
-    def height(q) -> float:
-        p = polylines[q.strand]
-        return float(np.interp(q.arc_length, arc_lengths(p[:, :2]), p[:, 2]))
+    out = [p.copy() for p in polylines]
+    for label, c in scene.crossings.items():
+        top, bottom = (c.over, c.under) if votes[label] >= 0 else (c.under, c.over)
+        reach = max(scene.ropes[c.over.strand].width, scene.ropes[c.under.strand].width)
+        for q, z in ((top, 2.0), (bottom, -2.0)):  # a tent of height z: near crossings add up, not overwrite
+            p = out[q.strand]
+            p[:, 2] += z * np.clip(1.0 - np.abs(arc_lengths(p[:, :2]) - q.arc_length) / reach, 0.0, None)
+    return out
+
+
+def _with_confidence(scene: Scene, votes: dict[int, float], sure: float = 0.5) -> tuple[Scene, list[int]]:
+    """The scene with each crossing's confidence ``min(1, vote / sure)`` (the direction map's preference for
+    the over passage); and the labels of crossings below 0.2."""
+    import dataclasses
 
     crossings, unsure = {}, []
     for label, c in scene.crossings.items():
-        conf = float(np.clip((height(c.over) - height(c.under)) / sure, 0.0, 1.0))
+        conf = float(np.clip(votes[label] / sure, 0.0, 1.0))
         crossings[label] = dataclasses.replace(c, confidence=conf)
         if conf < 0.2:
             unsure.append(label)
@@ -477,6 +527,10 @@ class _Piece:
 
     def reversed(self) -> _Piece:
         return _Piece(self.pts[::-1].copy(), self.tail_loose, self.head_loose)
+
+
+def _length(pts: np.ndarray) -> float:
+    return float(np.hypot(*np.diff(pts, axis=0).T).sum()) if len(pts) > 1 else 0.0
 
 
 def _fmt(p: object) -> str:
