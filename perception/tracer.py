@@ -121,7 +121,8 @@ class TraceDecoder:
         h, w = maps.shape
         mask = (np.asarray(maps.rope) > self.threshold).astype(np.uint8)
         if self.close > 1:  # a network's rope map can be hollow along a wide rope: close it
-            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (self.close,) * 2))
+            disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (self.close, self.close))
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, disc)
         n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < self.min_rope_area)
         mask[np.isin(labels, small[small > 0])] = 0
@@ -196,6 +197,7 @@ class TraceDecoder:
         except KnotcoreError as e:
             return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"))
         scene, unsure = _with_confidence(scene, votes)
+        scene = _centred(scene, field)
         for label in unsure:
             warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
         return DecodeResult(scene, tuple(warnings))
@@ -489,6 +491,28 @@ def _set_heights(polylines: list[np.ndarray], scene: Scene, votes: dict[int, flo
             p = out[q.strand]
             p[:, 2] += z * np.clip(1.0 - np.abs(arc_lengths(p[:, :2]) - q.arc_length) / reach, 0.0, None)
     return out
+
+
+def _centred(scene: Scene, f: _Field) -> Scene:
+    """The scene with each crossing's centre (and box) moved to the middle of the overlap spot it lies in,
+    when there is one within a rope width: traced lines run a little off the rope's axis, and at a shallow
+    crossing that moves their intersection along the ropes."""
+    import dataclasses
+
+    crossings = {}
+    for label, c in scene.crossings.items():
+        r = max(scene.ropes[c.over.strand].width, scene.ropes[c.under.strand].width)
+        x, y = c.centre
+        x0, x1 = max(0, int(x - r)), min(f.w, int(x + r) + 1)
+        y0, y1 = max(0, int(y - r)), min(f.h, int(y + r) + 1)
+        ys, xs = np.nonzero(f.overlap[y0:y1, x0:x1])
+        if len(xs):
+            nx, ny = float(xs.mean() + x0), float(ys.mean() + y0)
+            dx, dy = nx - x, ny - y
+            b = c.box
+            c = dataclasses.replace(c, centre=(nx, ny), box=(b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy))
+        crossings[label] = c
+    return dataclasses.replace(scene, crossings=crossings)
 
 
 def _with_confidence(scene: Scene, votes: dict[int, float], sure: float = 0.5) -> tuple[Scene, list[int]]:
