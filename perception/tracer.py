@@ -1,26 +1,28 @@
 """The tracing decoder: local rope maps (:mod:`perception.rope_maps`) to a :class:`~perception.scene.Scene`.
 
 Beyond the seed. Instead of reading the order of passages from a global colour ramp, each rope is
-followed through the image:
+followed through the image (docs/tracing.md has the details and the limits):
 
 1. *Starts*: rope ends (blobs of the end map on the rope mask) and places where the rope mask meets the
-   image border (a rope that runs out of view). Rope that no trace from a start reaches (an end the end
-   map missed, or a stretch between two objects) is traced both ways from its middle, so the end map
-   helps but is not needed.
+   image border (a rope that runs out of view).
 2. *Tracing*, from the start nearest the left edge: step ``step`` px along the direction map, choosing
-   the sign that continues the current heading, and re-centre across the rope (the middle of the mask
-   along the normal). Where the map disagrees with the heading by more than ``turn_limit`` degrees, the
-   rope is passing *under* another one (the map shows the upper passage there), so the heading is kept and
-   the trace goes straight on; gaps in the mask (a short occlusion) are bridged the same way, up to
-   ``max_gap`` px. A trace ends at another start (an end, or the border) or where the mask runs out.
-3. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` between the
-   direction map and the trace's own direction there: 1 on the upper passage of a crossing, lower on the
-   lower one. :meth:`Scene.from_polylines` then finds the crossings of the traced polylines and takes the
-   higher passage as over, so signs, boxes, tangents and the Gauss code all follow from the geometry.
-4. *Order*: ropes are oriented and numbered by the synthetic data's rule
+   the sign that continues the heading, and re-centre across the rope. Where the map disagrees with the
+   heading inside an overlap (or where the mask is much wider than the rope), the rope is passing *under*
+   another one (the map shows the upper passage there): the trace jumps to where the map runs along it
+   again. Outside overlaps a larger disagreement is a sharp bend. Short gaps in the mask are bridged along
+   the same curve. A trace ends at another start, or where the mask runs out; no trace runs along rope
+   traced before, and a trace that got lost is replaced by one from the rope's other end that reaches it.
+3. *Rope no trace reached* (an end the end map missed, a stretch between two objects) is traced both ways
+   from its middle; then loose ends that face each other across a gap (rope under an object) are joined.
+4. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` of the
+   direction map with the trace's own direction (1 on the upper passage); :meth:`Scene.from_polylines`
+   finds the crossings of the traced polylines and takes the higher passage as over. A second pass decides
+   each crossing by the direction map averaged over the spot where the passages overlap, and sets the
+   heights there to match; how clearly it decided is the crossing's ``confidence``.
+5. *Order*: ropes are oriented and numbered by the synthetic data's rule
    (:func:`perception.encoding.canonical_order`: the head is the end nearer the left edge).
 
-A trace that cannot reach an end or the border is kept, with a warning; a map with no rope gives
+An end that was never joined is kept as a free end, with a warning; a map with no rope gives
 ``scene=None`` and a warning (an empty table).
 """
 
@@ -91,10 +93,15 @@ def find_starts(
 class TraceDecoder:
     """Rope maps -> :class:`~perception.decoder.DecodeResult` by tracing (see the module docstring).
 
+    Thresholds: ``threshold`` on the rope map, ``overlap_threshold`` and ``end_threshold`` on the others;
+    ``close`` (px) closes the rope mask (a network's map can be hollow along a wide rope; 0 or 1: not).
     ``step`` is the trace's step in px, ``turn_limit`` the largest disagreement (degrees) between the
     direction map and the heading that still steers the trace inside an overlap (``bend_limit`` outside
-    one, where a larger disagreement is a sharp bend, not another passage), ``max_gap`` the longest stretch off the
-    rope mask that is bridged, ``end_radius`` how near a start a trace must come to stop there.
+    one, where a larger disagreement is a sharp bend, not another passage). ``max_gap`` (px) is the longest
+    stretch off the mask bridged while tracing; ``max_join`` the widest gap between two loose ends that face
+    each other joined afterwards (``max_turn_join``: the widest joined whatever their directions, as an
+    object may hide a bend); ``end_radius`` how near a start a trace must come to stop there; ``min_piece``
+    the shortest stretch (in rope widths) kept when neither of its ends is at a rope end or the border.
     """
 
     threshold: float = 0.5
