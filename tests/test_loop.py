@@ -125,3 +125,18 @@ def test_cli_refuses_bad_arguments(capsys):
     assert "--crossings must be 1-8" in capsys.readouterr().err
     assert main(["untangle", "--strategy", "nope", "--oracle"]) == 2
     assert "unknown strategy" in capsys.readouterr().err
+
+
+def test_vision_perceiver_takes_a_pipeline_or_a_method():
+    from perception.decoder import DecodeResult
+    from robot.loop import PerceptionFailure, VisionPerceiver
+
+    with pytest.raises(ValueError, match="'trace' or 'seed'"):
+        VisionPerceiver(method="yolo")
+
+    class Frame:
+        rgb = np.zeros((320, 640, 3), np.uint8)
+
+    empty = VisionPerceiver(lambda image: DecodeResult(None, ("no rope is visible",)))
+    with pytest.raises(PerceptionFailure, match="no rope is visible"):
+        empty(None, Frame())

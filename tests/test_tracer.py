@@ -203,3 +203,19 @@ def test_pipeline_refuses_a_model_that_returns_something_else():
         TracePipeline(lambda image: np.zeros((320, 640)))(p.image)
     with pytest.raises(PerceptionError, match="scene-type rule"):
         TracePipeline(lambda image: None, rule="mine")
+
+
+def test_crossings_carry_the_direction_maps_confidence():
+    p = paint([loop_rope()])
+    maps = _maps(p)
+    r = TraceDecoder()(maps)
+    assert all(c.confidence > 0.9 for c in r.scene.crossings.values())
+    (c,) = p.scene.crossings.values()
+    x, y = (int(round(v)) for v in c.centre)
+    both = doubled_angle(np.array(c.over.tangent)) + doubled_angle(np.array(c.under.tangent))
+    even = maps.direction.copy()
+    even[y - 8 : y + 9, x - 8 : x + 9] = both / np.hypot(*both)  # the map favours neither passage there
+    unsure = TraceDecoder()(RopeMaps(maps.rope, even, maps.overlap, maps.ends))
+    assert unsure.scene is not None
+    low = [k for k, x in unsure.scene.crossings.items() if x.confidence < 0.2]
+    assert low and all(any(f"crossing {k}: the direction map hardly tells" in w for w in unsure.warnings) for k in low)
