@@ -16,7 +16,8 @@ Configurations, each on every scene:
 - ``net-maps+true-boxes`` and ``true-maps+net-boxes``: one network replaced by the truth (which one fails?).
   They reuse the networks' outputs of ``pipeline``, so they cost one decoder run each.
 - ``trace``: the tracing pipeline (beyond the seed), :class:`perception.trace_pipeline.TracePipeline` with
-  the shipped rope-maps network (``perception/weights/rope.pt``); its boxes are the decoded crossings';
+  the shipped rope-maps network (``perception/weights/rope.pt``) and the decoder settings tuned with it on
+  the validation images; its boxes are the decoded crossings';
 - ``trace-oracle``: the tracing decoder on the true rope maps (``perception.oracle.OracleRopeMaps``).
 
 Metrics (per scene in the JSON lines, aggregated in the tables):
@@ -68,7 +69,7 @@ sys.path.insert(0, str(ROOT))
 from perception.decoder import DecodeResult  # noqa: E402
 from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps  # noqa: E402
 from perception.pipeline import Pipeline  # noqa: E402
-from perception.trace_pipeline import TracePipeline  # noqa: E402
+from perception.trace_pipeline import TracePipeline, decoder_for  # noqa: E402
 
 SETS = ((1, "data/bench-test-1", 9001), (2, "data/bench-test-2", 9002))
 RESULTS = "data/bench-perception-results.jsonl"
@@ -262,8 +263,9 @@ def run_trace_oracle_timed(truth_sample) -> tuple[DecodeResult, dict[str, float]
 def run_trace(model, truth_sample) -> tuple[DecodeResult, dict[str, float]]:
     """The tracing pipeline with the shipped rope-maps network, timed (network and decoder apart)."""
     timed = _Timed(model)
+    decoder = decoder_for(getattr(model, "config", {}))
     t0, c0 = time.perf_counter(), time.process_time()
-    res = TracePipeline(timed)(truth_sample.image)
+    res = TracePipeline(timed, decoder)(truth_sample.image)
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     timing = {"ms": 1000 * total, "net_ms": 1000 * timed.seconds, "decoder_ms": 1000 * (total - timed.seconds),
               "cpu_ms": 1000 * cpu}  # fmt: skip

@@ -24,7 +24,18 @@ from perception.protocols import RopeMapper
 from perception.rope_maps import RopeMaps
 from perception.tracer import TraceDecoder
 
-__all__ = ["TracePipeline"]
+__all__ = ["TracePipeline", "decoder_for"]
+
+
+def decoder_for(config: dict[str, Any]) -> TraceDecoder:
+    """The tracing decoder with the settings a rope-maps model's config names (``decoder``), else the defaults."""
+    from perception.errors import WeightsError
+
+    settings = config.get("decoder") or {}
+    try:
+        return TraceDecoder(**settings)
+    except TypeError as e:
+        raise WeightsError(f"the rope-maps config's decoder settings {settings} do not fit TraceDecoder: {e}") from e
 
 
 class TracePipeline:
@@ -59,10 +70,12 @@ class TracePipeline:
 
     @classmethod
     def default(cls, *, rule: str = "extended") -> TracePipeline:
-        """The shipped rope-maps model (``perception/weights/rope.pt``); raises WeightsError if missing or bad."""
+        """The shipped rope-maps model (``perception/weights/rope.pt``) and the decoder settings tuned with it
+        on the validation images (its JSON's ``decoder``); raises WeightsError if missing or bad."""
         from perception.models import load_rope_model
 
-        return cls(load_rope_model(), rule=rule)
+        model = load_rope_model()
+        return cls(model, decoder_for(model.config), rule=rule)
 
     def maps(self, image: np.ndarray) -> RopeMaps:
         """The model's maps of an image, checked."""

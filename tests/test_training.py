@@ -272,6 +272,13 @@ def test_rope_task_trains_resumes_and_evaluates(scene_folder, tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
     rec = json.loads(whole.with_suffix(".json").read_text())
     assert rec["kind"] == "rope" and rec["outputs"] == ["rope", "direction", "overlap", "ends"]
+    assert set(rec["decoder"]) == {"threshold", "close", "overlap_threshold"} and len(rec["decoder_by_setting"]) == 27
+    from perception.trace_pipeline import decoder_for
+    from perception.training.evaluate import retune_tracer
+
+    assert decoder_for(rec).threshold == rec["decoder"]["threshold"]
+    assert retune_tracer(whole, [scene_folder], limit=2) in [{k: v for k, v in r.items() if k in rec["decoder"]}
+                                                            for r in rec["decoder_by_setting"]]  # fmt: skip
     assert set(rec["metrics"]) == {"rope_iou", "direction_error", "overlap_iou", "ends_iou", "exact"}
     maps = load_rope_model(whole)(np.zeros((H, W, 3), np.uint8))
     assert isinstance(maps, RopeMaps) and maps.shape == (H, W)

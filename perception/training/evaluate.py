@@ -19,6 +19,7 @@ import numpy as np
 import torch
 
 from perception.encoding import rope_pixels
+from perception.errors import PerceptionError
 
 __all__ = [
     "evaluate",
@@ -53,17 +54,19 @@ def rope_maps_of(out: dict[str, torch.Tensor], index: int = 0):
 
 
 @torch.inference_mode()
-def evaluate_rope(net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None) -> dict[str, float]:
+def evaluate_rope(
+    net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None, decoder: dict[str, Any] | None = None
+) -> dict[str, float]:
     """Metrics of a rope-maps net on whole images: ``rope_iou``, ``direction_error`` (mean angle in degrees
     between the predicted and true direction over true rope pixels), ``overlap_iou``, ``ends_iou``, and
-    ``exact``: the share of images whose traced diagram (:class:`~perception.tracer.TraceDecoder`) equals
-    the true one up to relabelling."""
+    ``exact``: the share of images whose traced diagram (:class:`~perception.tracer.TraceDecoder` with the
+    settings ``decoder``) equals the true one up to relabelling."""
     from perception.rope_maps import RopeMaps
     from perception.tracer import TraceDecoder
 
     was_training = net.training
     net.eval()
-    decoder = TraceDecoder()
+    decoder = TraceDecoder(**(decoder or {}))
     sums = {"rope": [0.0, 0.0], "overlap": [0.0, 0.0], "ends": [0.0, 0.0]}
     angle_sum = angle_n = 0.0
     exact = 0
@@ -179,6 +182,66 @@ def evaluate_detector(
     return {"precision": precision, "recall": recall, "f1": f1, "crossings": float(n_true), "images": float(len(ids))}
 
 
+TRACER_GRID = {"threshold": (0.4, 0.5, 0.6), "close": (0, 3, 5), "overlap_threshold": (0.2, 0.3, 0.4)}
+
+
+@torch.inference_mode()
+def tune_tracer(
+    net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None, grid: dict[str, Sequence] | None = None
+) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The :class:`~perception.tracer.TraceDecoder` settings of most exact diagrams on the samples ``ids``
+    (ties: the earlier setting in the grid), and the exact count of every setting tried. The net runs once
+    per image; each setting decodes its maps again."""
+    import itertools
+
+    from perception.tracer import TraceDecoder
+
+    grid = dict(TRACER_GRID if grid is None else grid)
+    names = list(grid)
+    settings = [dict(zip(names, values)) for values in itertools.product(*(grid[k] for k in names))]
+    was_training = net.training
+    net.eval()
+    scores = [0] * len(settings)
+    ids = list(source.ids if ids is None else ids)
+    for sid in ids:
+        s = source.sample(sid)
+        truth = source.scene(sid).diagram.canonical()
+        x = torch.from_numpy(np.ascontiguousarray(s.image)).permute(2, 0, 1)[None].float() / 255.0
+        maps = rope_maps_of(net(x))
+        for k, setting in enumerate(settings):
+            result = TraceDecoder(**setting)(maps)
+            scores[k] += result.scene is not None and result.scene.diagram.canonical() == truth
+    net.train(was_training)
+    best = max(range(len(settings)), key=lambda k: (scores[k], -k))
+    table = [{**st, "exact": sc, "images": len(ids)} for st, sc in zip(settings, scores)]
+    return settings[best], table
+
+
+def retune_tracer(weights: str | Path, data_dirs: Sequence[str | Path], *, limit: int | None = None) -> dict[str, Any]:
+    """Tune the tracing decoder for a rope-maps weights file on validation folders and write the result
+    into its JSON config (``decoder``, ``decoder_by_setting``, and ``metrics`` with those settings), as a
+    training run does at its end. Returns the settings chosen."""
+    import json
+
+    from perception.models import load_model
+    from perception.training.data import open_source
+    from perception.training.train import ConcatSource
+
+    weights = Path(weights)
+    model = load_model(weights)
+    if model.config["kind"] != "rope":
+        raise PerceptionError(f"{weights} holds a {model.config['kind']} model, not a rope-maps model")
+    source = ConcatSource([open_source(d) for d in data_dirs])
+    ids = source.ids[:limit] if limit else source.ids
+    best, table = tune_tracer(model.net, source, ids)
+    cfg_path = weights.with_suffix(".json")
+    cfg = json.loads(cfg_path.read_text())
+    cfg["decoder"], cfg["decoder_by_setting"] = best, table
+    cfg["metrics"] = {k: round(v, 5) for k, v in evaluate_rope(model.net, source, ids, best).items()}
+    cfg_path.write_text(json.dumps(cfg, indent=2) + "\n")
+    return best
+
+
 @torch.inference_mode()
 def tune_threshold(
     net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None, thresholds: Sequence[float] | None = None
@@ -228,5 +291,5 @@ def evaluate(weights: str | Path, data_dir: str | Path, *, limit: int | None = N
     if model.config["kind"] == "gradient":
         return evaluate_gradient(model.net, source, ids)
     if model.config["kind"] == "rope":
-        return evaluate_rope(model.net, source, ids)
+        return evaluate_rope(model.net, source, ids, model.config.get("decoder"))
     return evaluate_detector(model.net, source, ids, conf_threshold=model.conf_threshold)

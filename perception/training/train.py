@@ -155,14 +155,16 @@ def _val_ids(config: TrainConfig, val: Any) -> list:
     return [val.ids[i] for i in picks]  # spread over every validation folder
 
 
-def _validate(config: TrainConfig, net: torch.nn.Module, val: Any | None, conf: float = 0.3) -> dict[str, float]:
+def _validate(
+    config: TrainConfig, net: torch.nn.Module, val: Any | None, conf: float = 0.3, decoder: dict | None = None
+) -> dict[str, float]:
     from perception.training.evaluate import evaluate_detector, evaluate_gradient, evaluate_rope
 
     if val is None or config.val_samples == 0:
         return {}
     ids = _val_ids(config, val)
     if config.task == "rope":
-        return {k: round(v, 5) for k, v in evaluate_rope(net, val, ids).items()}
+        return {k: round(v, 5) for k, v in evaluate_rope(net, val, ids, decoder).items()}
     if config.task == "detector":
         return {k: round(v, 5) for k, v in evaluate_detector(net, val, ids, conf_threshold=conf).items()}
     return {k: round(v, 5) for k, v in evaluate_gradient(net, val, ids).items()}
@@ -301,7 +303,11 @@ def train(config: TrainConfig) -> Path:
         conf, f1 = tune_threshold(shipped.net, val, _val_ids(config, val))
         record["conf_threshold"] = conf
         record["f1_by_threshold"] = {str(t): round(v, 4) for t, v in f1.items()}
-    record["metrics"] = _validate(config, shipped.net, val, conf)
+    if config.task == "rope" and val is not None and config.val_samples:
+        from perception.training.evaluate import tune_tracer
+
+        record["decoder"], record["decoder_by_setting"] = tune_tracer(shipped.net, val, _val_ids(config, val))
+    record["metrics"] = _validate(config, shipped.net, val, conf, record.get("decoder"))
     save_weights(shipped.net, weights, record)
     print(f"{name}: wrote {weights} after {step} steps in {seconds / 60:.1f} min; metrics {record['metrics']}")
     return weights
