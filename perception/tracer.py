@@ -101,7 +101,8 @@ class TraceDecoder:
     stretch off the mask bridged while tracing; ``max_join`` the widest gap between two loose ends that face
     each other joined afterwards (``max_turn_join``: the widest joined whatever their directions, as an
     object may hide a bend); ``end_radius`` how near a start a trace must come to stop there; ``min_piece``
-    the shortest stretch (in rope widths) kept when neither of its ends is at a rope end or the border.
+    the shortest stretch (in rope widths) kept when neither of its ends is at a rope end or the border;
+    ``min_rope_prob`` the least median rope probability along a trace that keeps it (0: all kept).
     """
 
     threshold: float = 0.5
@@ -117,6 +118,7 @@ class TraceDecoder:
     min_rope_area: int = 60
     min_piece: float = 4.0
     close: int = 3
+    min_rope_prob: float = 0.0
     max_length: float = 6000.0
 
     def __call__(self, maps: RopeMaps) -> DecodeResult:
@@ -174,6 +176,13 @@ class TraceDecoder:
         if len(keep) < len(traces):
             warnings.append(f"{len(traces) - len(keep)} short piece(s) of rope with no end in view dropped")
             traces, dangling = [traces[k] for k in keep], [dangling[k] for k in keep]
+        if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
+            prob = np.asarray(maps.rope, dtype=float)
+            sure = [k for k, p in enumerate(traces) if _median_at(prob, p) >= self.min_rope_prob]
+            if len(sure) < len(traces):
+                warnings.append(f"{len(traces) - len(sure)} trace(s) along which the rope map is below "
+                                f"{self.min_rope_prob} (median) dropped")  # fmt: skip
+                traces, dangling = [traces[k] for k in sure], [dangling[k] for k in sure]
         for pts, dang in zip(traces, dangling):
             if dang:
                 warnings.append(f"the rope traced from {_fmt(pts[0])} ends at {_fmt(pts[-1])}, not at an end or "
@@ -558,6 +567,12 @@ class _Piece:
 
     def reversed(self) -> _Piece:
         return _Piece(self.pts[::-1].copy(), self.tail_loose, self.head_loose)
+
+
+def _median_at(a: np.ndarray, pts: np.ndarray) -> float:
+    xi = np.clip(np.round(pts[:, 0]).astype(int), 0, a.shape[1] - 1)
+    yi = np.clip(np.round(pts[:, 1]).astype(int), 0, a.shape[0] - 1)
+    return float(np.median(a[yi, xi]))
 
 
 def _length(pts: np.ndarray) -> float:

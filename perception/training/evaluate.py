@@ -182,7 +182,11 @@ def evaluate_detector(
     return {"precision": precision, "recall": recall, "f1": f1, "crossings": float(n_true), "images": float(len(ids))}
 
 
-TRACER_GRID = {"threshold": (0.4, 0.5, 0.6), "close": (0, 3, 5), "overlap_threshold": (0.2, 0.3, 0.4)}
+TRACER_GRID = {
+    "threshold": (0.4, 0.5, 0.6),
+    "close": (0, 3, 5),
+    "min_rope_prob": (0.0, 0.8),
+}
 
 
 @torch.inference_mode()
