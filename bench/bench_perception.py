@@ -45,7 +45,8 @@ Metrics (per scene in the JSON lines, aggregated in the tables):
   and the right ends.
 
 Results go to ``data/bench-perception-results.jsonl``, one line per scene and configuration, keyed by the
-weights' hash: a rerun skips what is done for the same weights. Targets (issue 3): exact >= 90% for one
+weights' hash (and for the tracing configurations the hash of the tracer's code): a rerun skips what is done
+for the same weights and code. Targets (issue 3): exact >= 90% for one
 rope with <= 5 crossings, over/under >= 97%, <= 100 ms per frame.
 """
 
@@ -77,6 +78,7 @@ CONFIGS = ("pipeline", "oracle", "net-maps+true-boxes", "true-maps+net-boxes", "
 NET_CONFIGS = ("pipeline", "net-maps+true-boxes", "true-maps+net-boxes")
 ORACLE_CONFIGS = ("oracle", "trace-oracle")
 ROPE_WEIGHTS = "rope.pt"
+TRACER_CODE = ("tracer.py", "rope_maps.py", "trace_pipeline.py")
 KINDS = ("one", "two-out", "two-in")
 BINS = ((0, 2), (3, 5), (6, 8))
 WEIGHT_FILES = ("gradient-1rope.pt", "gradient-2rope.pt", "detector.pt")
@@ -514,8 +516,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         ds = SynthDataset(path)
         sets.append((folder, ds, [i for i in ds.ids if int(i) < count]))
 
+    # the tracing configurations also depend on the decoder's code: a change to it redoes them
+    code = hashlib.sha1(b"".join((ROOT / "perception" / f).read_bytes() for f in TRACER_CODE)).hexdigest()[:8]
+
     def key(folder: str, sid: str, config: str) -> tuple[str, str, str, str]:
-        return (folder, sid, config, "none" if config in ORACLE_CONFIGS else rhash if config == "trace" else whash)
+        if config == "trace-oracle":
+            return (folder, sid, config, f"tracer-{code}")
+        if config == "trace":
+            return (folder, sid, config, f"{rhash}-tracer-{code}")
+        return (folder, sid, config, "none" if config in ORACLE_CONFIGS else whash)
 
     if not args.report_only:
         todo = [(folder, ds, sid) for folder, ds, ids in sets for sid in ids

@@ -74,7 +74,6 @@ def _piece(points: np.ndarray, at: float, reach: float, n: int = 13) -> np.ndarr
 def overlap_map(scene: Scene, shape: tuple[int, int] | None = None) -> np.ndarray:
     """The true overlap map (H, W) float32 0/1 of ``scene``: where the two passages of a crossing, drawn
     with their widths, cover each other."""
-
     h, w = shape if shape is not None else (scene.image_size[1], scene.image_size[0])
     out = np.zeros((h, w), np.float32)
     for c in scene.crossings.values():
