@@ -117,7 +117,7 @@ class TraceDecoder:
     end_radius: float = 10.0
     min_rope_area: int = 60
     min_piece: float = 4.0
-    close: int = 3
+    close: int = 0
     min_rope_prob: float = 0.0
     max_length: float = 6000.0
 
@@ -316,8 +316,7 @@ class TraceDecoder:
         also stops, loose, once it runs along traced rope for three steps: no rope is traced twice."""
         pts = [p.copy()]
         along = 0
-        mine = np.zeros((f.h, f.w, 3), np.float32)
-        mine_width = max(3.0, 0.8 * f.local_width(p))
+        mine = _Visited(max(2.0, 0.4 * f.local_width(p)))  # where this trace has been, and its direction
         cos_along = math.cos(2 * math.radians(self.turn_limit))
         origin = p.copy()
         gap, length, cos_limit = 0.0, 0.0, math.cos(math.radians(self.turn_limit))
@@ -371,15 +370,14 @@ class TraceDecoder:
                 if gap > self.max_gap:
                     return np.array(pts[:last_on], float).reshape(-1, 2), None
             # never run along rope traced before, by another trace or (a loop gone round twice) this one
-            lag = 6
-            if len(pts) > lag + 1:
-                a, b = pts[-lag - 2], pts[-lag - 1]
-                if a[0] != b[0] or a[1] != b[1]:
-                    draw_rope(mine, np.array([a, b]), mine_width)
-            ij = f._ij(p)
-            seen = [m[ij] for m in (traced, mine) if m is not None] if ij is not None else []
             c2, s2 = heading[0] * heading[0] - heading[1] * heading[1], 2.0 * heading[0] * heading[1]
-            if any(t[2] > 0 and t[0] * c2 + t[1] * s2 > cos_along for t in seen):
+            lag = 6
+            if len(pts) > lag:
+                mine.add(pts[-lag - 1], c2, s2)
+            ij = f._ij(p)
+            t = traced[ij] if traced is not None and ij is not None else None
+            before = t is not None and t[2] > 0 and t[0] * c2 + t[1] * s2 > cos_along
+            if before or mine.along(p, c2, s2, cos_along):
                 along += 1
             else:
                 along = 0
@@ -543,6 +541,27 @@ def _with_confidence(scene: Scene, votes: dict[int, float], sure: float = 0.5) -
         if conf < 0.2:
             unsure.append(label)
     return dataclasses.replace(scene, crossings=crossings), unsure
+
+
+class _Visited:
+    """Points a trace has passed, on a grid of ``cell`` px, with the doubled-angle direction it had there."""
+
+    def __init__(self, cell: float) -> None:
+        self.cell = cell
+        self.seen: dict[tuple[int, int], tuple[float, float]] = {}
+
+    def add(self, p: np.ndarray, c2: float, s2: float) -> None:
+        self.seen[int(p[0] // self.cell), int(p[1] // self.cell)] = (c2, s2)
+
+    def along(self, p: np.ndarray, c2: float, s2: float, cos_limit: float) -> bool:
+        """Whether the trace passed next to ``p`` before, running the same way (either sense)."""
+        i, j = int(p[0] // self.cell), int(p[1] // self.cell)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                v = self.seen.get((i + di, j + dj))
+                if v is not None and v[0] * c2 + v[1] * s2 > cos_limit:
+                    return True
+        return False
 
 
 @dataclass(frozen=True)

@@ -206,16 +206,15 @@ def test_pipeline_refuses_a_model_that_returns_something_else():
 
 
 def test_crossings_carry_the_direction_maps_confidence():
-    p = paint([loop_rope()])
+    a = np.column_stack([np.linspace(100, 540, 200), np.full(200, 160.0), np.zeros(200)])
+    b = np.column_stack([np.full(200, 320.5), np.linspace(40.3, 280.3, 200), np.ones(200)])
+    p = paint([a, b])
     maps = _maps(p)
     r = TraceDecoder()(maps)
-    assert all(c.confidence > 0.9 for c in r.scene.crossings.values())
-    (c,) = p.scene.crossings.values()
-    x, y = (int(round(v)) for v in c.centre)
-    both = doubled_angle(np.array(c.over.tangent)) + doubled_angle(np.array(c.under.tangent))
+    assert _same(r, p.scene) and r.scene.crossings[1].confidence > 0.9
     even = maps.direction.copy()
-    even[y - 8 : y + 9, x - 8 : x + 9] = both / np.hypot(*both)  # the map favours neither passage there
+    even[maps.overlap > 0.5] = (0.0, 1.0)  # the map favours neither passage (45 degrees to both) where they cross
     unsure = TraceDecoder()(RopeMaps(maps.rope, even, maps.overlap, maps.ends))
-    assert unsure.scene is not None
-    low = [k for k, x in unsure.scene.crossings.items() if x.confidence < 0.2]
-    assert low and all(any(f"crossing {k}: the direction map hardly tells" in w for w in unsure.warnings) for k in low)
+    assert unsure.scene is not None and len(unsure.scene.crossings) == 1
+    assert unsure.scene.crossings[1].confidence < 0.2
+    assert any("crossing 1: the direction map hardly tells" in w for w in unsure.warnings)
