@@ -121,6 +121,7 @@ def test_rope_model_round_trip_and_protocol(tmp_path):
 
 def test_shipped_weights_load():
     image = np.zeros((320, 640, 3), np.uint8)
+    assert load_rope_model()(image).shape == (320, 640)
     for ropes in (1, 2):
         out = load_gradient_model(ropes)(image)
         assert out.gradient.shape == (320, 640, 3)
