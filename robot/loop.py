@@ -108,6 +108,16 @@ def scene_from_world(world: Any, *, jitter_seed: int = 0) -> Scene:
     return Scene.from_polylines(jittered, widths=by_key, image_size=(cam.width, cam.height), source="oracle")
 
 
+def _true_crossings(world: Any, perceiver: Any) -> int:
+    """How many crossings the ropes really have (the oracle's view), unless the perceiver is the oracle."""
+    if isinstance(perceiver, OraclePerceiver):
+        return 0
+    try:
+        return len(scene_from_world(world).diagram)
+    except PerceptionFailure:  # no rope in view: nothing crosses in view
+        return 0
+
+
 def same_diagram(a: Diagram, b: Diagram) -> bool:
     """Whether two diagrams are the same up to relabelling, strand order and strand orientation."""
     return a.canonical(strand_order=True, reversal=True) == b.canonical(strand_order=True, reversal=True)
@@ -446,7 +456,14 @@ def run_episode(
             record.recognition = f"recognition-{index:02d}.png"
             _save_png(out_dir / record.recognition, recognition)
         if len(scene.diagram) == 0:
-            episode.success, episode.reason, episode.stop = True, "0 crossings", "success"
+            left = _true_crossings(world, perceiver)  # a camera that sees no crossing may be wrong: check
+            if left:
+                episode.reason = (f"perception saw no crossing, but the ropes still cross {left} time(s) "
+                                  "(the simulation's ground truth)")  # fmt: skip
+                episode.stop = "perception"
+                episode.failures.append(f"step {index}: {episode.reason}")
+            else:
+                episode.success, episode.reason, episode.stop = True, "0 crossings", "success"
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         if out_of_view and not had_out_of_view:

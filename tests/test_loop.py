@@ -140,3 +140,23 @@ def test_vision_perceiver_takes_a_pipeline_or_a_method():
     empty = VisionPerceiver(lambda image: DecodeResult(None, ("no rope is visible",)))
     with pytest.raises(PerceptionFailure, match="no rope is visible"):
         empty(None, Frame())
+
+
+def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp_path):
+    from perception.scene import Scene
+    from robot.loop import run_episode
+    from robot.sim.tangles import make_tangle
+    from robot.sim.world import World
+
+    class Blind:  # sees a straight rope whatever lies on the table
+        name = "blind"
+
+        def __call__(self, world, frame):
+            line = np.array([[100.0, 160.0, 0.0], [500.0, 161.0, 0.0]])
+            return Scene.from_polylines([line], widths=[10.0]), None
+
+    with World(seed=4) as world:
+        make_tangle(world, 1, ropes=1, ends="free", seed=4)
+        episode = run_episode(world, Blind(), out=tmp_path)
+    assert not episode.success and episode.stop == "perception" and episode.moves == 0
+    assert "still cross 1 time(s)" in episode.reason
