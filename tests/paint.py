@@ -17,7 +17,7 @@ from perception.encoding import BACKGROUND, canonical_order, colours
 from perception.protocols import Box
 from perception.scene import IMAGE_SIZE, Scene, arc_lengths
 
-__all__ = ["Painted", "paint", "resample", "random_rope", "loop_rope", "two_ropes"]
+__all__ = ["Painted", "paint", "resample", "random_rope", "random_painted", "loop_rope", "two_ropes", "well_posed"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +113,25 @@ def random_rope(
     t = np.linspace(0, 1, len(curve))
     z = np.sin(2 * np.pi * (rng.uniform(0.5, 3.0) * t + rng.uniform(0, 1)))
     return np.column_stack([curve, z])
+
+
+def random_painted(kind: str, seed: int, want: int, keep=None) -> list[Painted]:
+    """``want`` painted random scenes of one kind ("one", "two-in": 4 ends in view, "two-out") that are
+    well posed for the seed's decoder (:func:`well_posed` at 30 degrees) and pass ``keep`` (if given)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < want:
+        if kind == "one":
+            ropes = [random_rope(rng, n_points=7)]
+        else:
+            ropes = [random_rope(rng, n_points=4, out_of_view=kind == "two-out") for _ in range(2)]
+        try:
+            p = paint(ropes)
+        except Exception:  # a degenerate random curve (knotcore refuses it): draw another
+            continue
+        if well_posed(p.scene, min_angle=30.0, min_gap=1.5, end_gap=1.5) and (keep is None or keep(p.scene)):
+            out.append(p)
+    return out
 
 
 def loop_rope() -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from paint import loop_rope, paint, random_rope, two_ropes, well_posed
+from paint import loop_rope, paint, random_painted, two_ropes
 
 from knotcore.diagram import End
 from perception.decoder import DecodeResult, SeedDecoder, decode
@@ -19,20 +19,7 @@ def _same(result: DecodeResult, truth) -> bool:
 
 def _scenes(kind: str, seed: int, want: int) -> list:
     """``want`` well-posed painted scenes of one kind: "one", "two-in" (4 ends in view) or "two-out"."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < want:
-        if kind == "one":
-            ropes = [random_rope(rng, n_points=7)]
-        else:
-            ropes = [random_rope(rng, n_points=4, out_of_view=kind == "two-out") for _ in range(2)]
-        try:
-            p = paint(ropes)
-        except Exception:  # a degenerate random curve (knotcore refuses it): draw another
-            continue
-        if well_posed(p.scene, min_angle=30.0, min_gap=1.5, end_gap=1.5):
-            out.append(p)
-    return out
+    return random_painted(kind, seed, want)
 
 
 def test_loop_is_read_exactly_with_geometry():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from paint import loop_rope, paint, random_rope, two_ropes, well_posed
+from paint import loop_rope, paint, random_painted, two_ropes
 
 from knotcore.diagram import End
 from perception.decoder import DecodeResult
@@ -64,20 +64,7 @@ def _clear(scene: Scene, gap: float = 1.5) -> bool:
 
 
 def _scenes(kind: str, seed: int, want: int) -> list:
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < want:
-        if kind == "one":
-            ropes = [random_rope(rng, n_points=7)]
-        else:
-            ropes = [random_rope(rng, n_points=4, out_of_view=kind == "two-out") for _ in range(2)]
-        try:
-            p = paint(ropes)
-        except Exception:  # a degenerate random curve (knotcore refuses it): draw another
-            continue
-        if well_posed(p.scene, min_angle=30.0, min_gap=1.5, end_gap=1.5) and _clear(p.scene):
-            out.append(p)
-    return out
+    return random_painted(kind, seed, want, keep=_clear)
 
 
 # ---------------------------------------------------------------------- the maps
