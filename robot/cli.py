@@ -5,6 +5,10 @@
 until 0 crossings or a failure, printing each step and writing a run folder: one picture per step (the camera
 image with grasp and target marked; for vision also the annotated recognition), ``summary.gif`` and
 ``report.json``. Bad input exits 2 with one ``error:`` line; an episode that does not reach 0 exits 1.
+
+``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S]`` writes
+rendered tangles with their ground truth in the synthetic data folders' layout (:mod:`robot.sim.dataset`),
+for training perception on the simulated camera.
 """
 
 from __future__ import annotations
@@ -43,7 +47,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/untangle", help="run folder (pictures, summary.gif, report.json)")
     p.add_argument("--json", action="store_true", help="print the report as JSON instead of the step lines")
     p.add_argument("--gui", action="store_true", help="open pybullet's window (needs a display)")
+    d = sub.add_parser("sim-dataset", help="write rendered tangles with ground truth, for training perception")
+    d.add_argument("--out", required=True, help="data folder (resumes an interrupted run)")
+    d.add_argument("--count", type=int, required=True)
+    d.add_argument("--ropes", type=int, choices=(1, 2), default=1)
+    d.add_argument("--crossings", type=int, nargs=2, default=(1, 6), metavar=("LO", "HI"))
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--no-progress", action="store_true")
     return parser
+
+
+def _sim_dataset(args: argparse.Namespace) -> int:
+    from robot.sim.dataset import write_sim_dataset
+
+    try:
+        out = write_sim_dataset(args.out, args.count, ropes=args.ropes, crossings=tuple(args.crossings),
+                                seed=args.seed, progress=not args.no_progress)  # fmt: skip
+    except ValueError as e:
+        return _error(str(e))
+    print(f"{out}: {len(list((out / 'scenes').glob('*.json')))} scene(s)")
+    return 0
 
 
 def _error(message: str) -> int:
@@ -54,6 +77,8 @@ def _error(message: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = build_parser().parse_args(argv)
+    if args.command == "sim-dataset":
+        return _sim_dataset(args)
     limit = 8 if args.ropes == 1 else 6
     if not 1 <= args.crossings <= limit:
         return _error(f"--crossings must be 1-{limit} for {args.ropes} rope(s), got {args.crossings}")

@@ -160,3 +160,20 @@ def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp
         episode = run_episode(world, Blind(), out=tmp_path)
     assert not episode.success and episode.stop == "perception" and episode.moves == 0
     assert "still cross 1 time(s)" in episode.reason
+
+
+def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
+    from perception.rope_maps import RopeMaps
+    from perception.training.data import open_source
+    from robot.cli import main
+
+    assert main(["sim-dataset", "--out", str(tmp_path), "--count", "1", "--seed", "3", "--no-progress"]) == 0
+    assert "1 scene(s)" in capsys.readouterr().out
+    src = open_source(tmp_path)
+    sample, scene = src.sample(src.ids[0], gradient=False), src.scene(src.ids[0])
+    assert sample.image.shape == (320, 640, 3) and len(scene.crossings) >= 1
+    maps = RopeMaps.from_truth(scene, sample.mask, sample.overlap, sample.ends)
+    drawn = np.linalg.norm(maps.direction, axis=-1) > 0.5
+    assert (drawn & (maps.rope > 0)).sum() > 0.8 * (maps.rope > 0).sum()  # the scene lies on the rendered rope
+    assert maps.overlap.sum() > 0 and maps.ends.sum() > 0
+    assert main(["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "3", "1"]) == 2
