@@ -25,6 +25,7 @@ __all__ = [
     "DetectorModel",
     "RopeModel",
     "load_rope_model",
+    "rope_maps_of",
     "load_gradient_model",
     "load_detector",
     "load_model",
@@ -182,6 +183,20 @@ class DetectorModel:
         return boxes_from_array(self.boxes(image))
 
 
+def rope_maps_of(out: dict[str, Any], index: int = 0):
+    """The :class:`~perception.rope_maps.RopeMaps` of image ``index`` of a :class:`~perception.nets.RopeNet`
+    output (a dict of tensors)."""
+    import torch
+
+    from perception.rope_maps import RopeMaps
+
+    def prob(name: str) -> np.ndarray:
+        return torch.sigmoid(out[name][index, 0]).numpy().astype(np.float32)
+
+    direction = out["direction"][index].permute(1, 2, 0).numpy().astype(np.float32)
+    return RopeMaps(prob("rope"), direction, prob("overlap"), prob("ends"))
+
+
 class RopeModel:
     """A trained :class:`~perception.nets.RopeNet`: image -> :class:`~perception.rope_maps.RopeMaps`."""
 
@@ -190,8 +205,6 @@ class RopeModel:
 
     def __call__(self, image: np.ndarray):
         import torch
-
-        from perception.training.evaluate import rope_maps_of
 
         h, w = _check_image(image).shape[:2]
         with torch.inference_mode():

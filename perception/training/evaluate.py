@@ -20,13 +20,13 @@ import torch
 
 from perception.encoding import rope_pixels
 from perception.errors import PerceptionError
+from perception.models import rope_maps_of
 
 __all__ = [
     "evaluate",
     "evaluate_gradient",
     "evaluate_detector",
     "evaluate_rope",
-    "rope_maps_of",
     "match_boxes",
     "tune_threshold",
 ]
@@ -40,17 +40,6 @@ def _count_blobs(binary: np.ndarray) -> int:
 
 def _iou(inter: float, union: float) -> float:
     return inter / union if union > 0 else 1.0
-
-
-def rope_maps_of(out: dict[str, torch.Tensor], index: int = 0):
-    """The :class:`~perception.rope_maps.RopeMaps` of one image of a :class:`~perception.nets.RopeNet` output."""
-    from perception.rope_maps import RopeMaps
-
-    def prob(name: str) -> np.ndarray:
-        return torch.sigmoid(out[name][index, 0]).numpy().astype(np.float32)
-
-    direction = out["direction"][index].permute(1, 2, 0).numpy().astype(np.float32)
-    return RopeMaps(prob("rope"), direction, prob("overlap"), prob("ends"))
 
 
 @torch.inference_mode()
