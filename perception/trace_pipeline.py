@@ -12,6 +12,7 @@ annotated pictures and the robot loop take either: ``details["boxes"]`` holds ea
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -69,12 +70,13 @@ class TracePipeline:
         self.size = size
 
     @classmethod
-    def default(cls, *, rule: str = "extended") -> TracePipeline:
-        """The shipped rope-maps model (``perception/weights/rope.pt``) and the decoder settings tuned with it
-        on the validation images (its JSON's ``decoder``); raises WeightsError if missing or bad."""
+    def default(cls, *, rule: str = "extended", weights: str | Path | None = None) -> TracePipeline:
+        """The shipped rope-maps model (``perception/weights/rope.pt``, or the ``weights`` file given) and the
+        decoder settings tuned with it on the validation images (its JSON's ``decoder``); raises WeightsError
+        if missing or bad."""
         from perception.models import load_rope_model
 
-        model = load_rope_model()
+        model = load_rope_model(weights)
         return cls(model, decoder_for(model.config), rule=rule)
 
     def maps(self, image: np.ndarray) -> RopeMaps:

@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the vision pipeline without --oracle: trace (default) or the seed's",
     )
     p.add_argument("--strategy", default="paper", help="a moves strategy: paper, wakamatsu, optimal")
+    p.add_argument("--costs", default=None, help="move costs for the strategy, e.g. r1=4,r2=2 (names: r1 r2 r3 end)")
     p.add_argument(
         "--max-steps", type=int, default=None, help="step budget in moves (default: max(12, 3 x the optimal plan))"
     )
@@ -88,6 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     if args.strategy not in moves.STRATEGIES:
         return _error(f"unknown strategy {args.strategy!r}; choose from {', '.join(sorted(moves.STRATEGIES))}")
+    try:
+        costs = moves.Costs.parse(args.costs) if args.costs else None
+    except moves.MovesError as e:
+        return _error(f"--costs: {e}")
     from robot.loop import OraclePerceiver, VisionPerceiver, run_episode, write_run
     from robot.sim.tangles import TangleError, make_tangle
     from robot.sim.world import World
@@ -120,7 +125,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
 
     ends = "out_of_view" if args.ends == "out" else "free"
-    settings = {k: getattr(args, k) for k in ("seed", "ropes", "crossings", "ends", "strategy", "max_steps")}
+    settings = {k: getattr(args, k) for k in ("seed", "ropes", "crossings", "ends", "strategy", "max_steps", "costs")}
     with World(seed=args.seed, gui=args.gui) as world:
         try:
             tangle = make_tangle(world, args.crossings, ropes=args.ropes, ends=ends, seed=args.seed)
@@ -140,6 +145,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             out=args.out,
             on_step=show,
             settings=settings,
+            costs=costs,
         )
     write_run(episode, args.out)
     if args.json:

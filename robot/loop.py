@@ -29,7 +29,7 @@ from knotcore.notation import format as format_code
 from perception.encoding import canonical_order
 from perception.scene import Scene
 from robot import iiwa, paths
-from robot.errors import RobotError
+from robot.errors import JointLimitError, RobotError, UnreachableError
 
 __all__ = [
     "Perceiver",
@@ -142,20 +142,33 @@ class OraclePerceiver:
         return scene_from_world(world), None
 
 
+def sim_weights() -> Path | None:
+    """The shipped rope-maps weights fine-tuned on the simulated camera's images
+    (``perception/weights/rope-sim.pt``), or None when they are not there (then the synthetic-scene weights
+    ``rope.pt`` are used)."""
+    from perception.models import WEIGHTS_DIR
+
+    path = Path(WEIGHTS_DIR) / "rope-sim.pt"
+    return path if path.exists() else None
+
+
 class VisionPerceiver:
     """The vision pipeline on the rendered image: the tracing pipeline
     (:class:`perception.trace_pipeline.TracePipeline`, ``method="trace"``, default) or the seed's
     (:class:`perception.pipeline.Pipeline`, ``method="seed"``), with the shipped weights; or any
-    ``pipeline`` (image -> DecodeResult) given."""
+    ``pipeline`` (image -> DecodeResult) given. The tracing pipeline takes the rope-maps weights
+    fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others."""
 
     name = "vision"
 
-    def __init__(self, pipeline: Any | None = None, *, method: str = "trace") -> None:
+    def __init__(
+        self, pipeline: Any | None = None, *, method: str = "trace", weights: str | Path | None = None
+    ) -> None:
         if pipeline is None:
             if method == "trace":
                 from perception.trace_pipeline import TracePipeline
 
-                pipeline = TracePipeline.default()
+                pipeline = TracePipeline.default(weights=weights if weights is not None else sim_weights())
             elif method == "seed":
                 from perception.pipeline import Pipeline
 
@@ -197,7 +210,8 @@ class Episode:
     ``reason`` says in words why it stopped; ``stop`` is its kind: ``success``, ``budget``, ``planner``
     (no plan reaches 0), ``perception``, ``grasp_planning``, ``unreachable``, ``left_view`` (a rope was
     dragged partly out of view), or a :class:`robot.sim.world.Problem` kind (``penetration``, ``slip``,
-    ``explosion``, ``off_table``). ``max_steps`` is the step budget used.
+    ``grasp_miss``, ``explosion``, ``off_table``; a slip or a missed grasp is retried, up to
+    :data:`MAX_MISSES` in a row, and listed in ``failures``). ``max_steps`` is the step budget used.
     """
 
     success: bool
@@ -275,6 +289,26 @@ def flip_target(
     return float(t[0]), float(t[1])
 
 
+#: END pulls: the pull is this times the rope's arc length from the end to the grasp point (see end_target)
+END_ARC_FACTOR = 1.2
+
+
+def end_target(scene: Scene, gplan: Any, side: str, *, factor: float = END_ARC_FACTOR) -> tuple[float, float]:
+    """Where an end pull takes its grasp point: along the seed's pull line, ``factor`` times the rope's *arc
+    length* from the end (``side``: "head" or "tail") to the grasp point, never less than the seed's pull. The
+    seed's straight distance is shorter when the end curls, and a chain pulled by that much is drawn taut
+    without its end passing the crossing. The target is then kept in view and in reach as any other."""
+    g, t = np.array(gplan.grasp, dtype=float), np.array(gplan.target, dtype=float)
+    rope = scene.ropes[gplan.strand]
+    arc = gplan.arc_length if side == "head" else rope.length - gplan.arc_length
+    d = t - g
+    now = float(np.hypot(*d))
+    if now < 1e-9:
+        return float(t[0]), float(t[1])
+    new = g + max(now, factor * arc) / now * d
+    return float(new[0]), float(new[1])
+
+
 def reachable_target(
     world: Any, grasp_xy: Sequence[float], target_xy: Sequence[float], *, height: float
 ) -> tuple[tuple[float, float], float]:
@@ -290,21 +324,11 @@ def reachable_target(
     return (float(t[0]), float(t[1])), 1.0
 
 
-def _execute(
-    world: Any,
-    kind: Any,
-    table: Any,
-    rope_diameter: float,
-    *,
-    r1: str = "flip",
-    lift: float = paths.LIFT,
-    carry_speed: float = paths.CARRY,
-) -> None:
-    """Carry out one primitive in the world: the Cartesian path with grasp and release at their waypoints.
-
-    ``r1="flip"`` carries an R1 loop's tip, raised, over its crossing to the far side (``table.target_xy``);
-    ``r1="turn"`` is the seed's lift-and-rotate in place, which needs a rope that carries torsion.
-    """
+def _motion(
+    world: Any, kind: Any, table: Any, rope_diameter: float, *, r1: str = "flip", lift: float = paths.LIFT
+) -> Any:
+    """The Cartesian path and joint plan of one primitive from the arm's present joints (see :func:`_execute`);
+    raises UnreachableError or JointLimitError when the arm cannot do it."""
     options: dict[str, Any] = {"rope_diameter": rope_diameter, "lift": lift}
     target = None
     if r1 == "flip" and table.rotation is not None:
@@ -314,7 +338,27 @@ def _execute(
         options["sense"] = "counterclockwise" if table.rotation > 0 else "clockwise"
     else:
         target = table.target_xy
-    waypoints, joints = paths.plan_primitive(kind, table.grasp_xy, target, yaw=table.yaw, q_start=world.q, **options)
+    return paths.plan_primitive(kind, table.grasp_xy, target, yaw=table.yaw, q_start=world.q, **options)
+
+
+def _execute(
+    world: Any,
+    kind: Any,
+    table: Any,
+    rope_diameter: float,
+    *,
+    r1: str = "flip",
+    lift: float = paths.LIFT,
+    carry_speed: float = paths.CARRY,
+    motion: Any = None,
+) -> None:
+    """Carry out one primitive in the world: the Cartesian path with grasp and release at their waypoints.
+
+    ``r1="flip"`` carries an R1 loop's tip, raised, over its crossing to the far side (``table.target_xy``);
+    ``r1="turn"`` is the seed's lift-and-rotate in place, which needs a rope that carries torsion. ``motion``
+    is :func:`_motion`'s plan when the caller made it already.
+    """
+    waypoints, joints = motion if motion is not None else _motion(world, kind, table, rope_diameter, r1=r1, lift=lift)
     # follow the planned joint path (its IK is continuous through R1's half turn), row by row; the hand acts
     # on arrival at the grasp and release waypoints
     tcp = [iiwa.forward_tcp(q, world.tool) for q in joints.path]
@@ -343,6 +387,24 @@ def _execute(
             world.release()
     world.release()
     world.park(seconds=1.5)
+
+
+#: execution failures after which the loop looks again and replans: the hand lost the rope or missed it
+RETRIED = ("slip", "grasp_miss")
+#: ... at most this many times in a row
+MAX_MISSES = 3
+
+
+def _let_go(world: Any) -> bool:
+    """Open the hand, park the arm and let the rope settle after a lost or missed grasp; False when the
+    simulation fails while doing so."""
+    try:
+        world.release()
+        world.park(seconds=1.5)
+        world.settle(2.0)
+    except RobotError:
+        return False
+    return True
 
 
 def _landing_floor(world: Any, point: np.ndarray, rope_diameter: float, *, skip: int = 4) -> float | None:
@@ -393,22 +455,34 @@ def run_episode(
     flip_beyond: float = FLIP_BEYOND,
     lift: float = paths.LIFT,
     carry_speed: float = paths.CARRY,
+    costs: Any = None,
+    choose: str = "geometry",
+    end_arc: float | None = None,
+    recoveries: int = 2,
 ) -> Episode:
     """Run the loop on ``world`` until 0 crossings, a failure, or the step budget; see the module docstring.
 
     ``max_steps`` is the budget in moves (default :func:`step_budget` of the first observation's optimal
     plan: max(12, 3 x its length)). ``r1`` chooses how an R1 loop is removed (see :func:`_execute`;
     ``flip_beyond`` is :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed``
-    (m/s) shape every carry. With ``out``, each step writes ``step-NN.png`` (the camera image with the
-    grasp and target marked) and, for vision, ``recognition-NN.png``; the caller writes the summary (see
+    (m/s) shape every carry. ``costs`` (a :class:`moves.Costs` or its text, ``"r1=4,r2=2"``) prices the moves
+    for the strategy (the optimal planner then prefers the cheap kinds). ``choose="geometry"`` (with the
+    ``optimal`` strategy) takes, among the first moves of all cheapest plans, the one best for the arm
+    (:func:`robot.choice.ranked_moves`); ``"plan"`` takes the plan's own first move. ``end_arc`` sets the end
+    pull's length from the rope's arc length (:func:`end_target`; None: the seed's). When a carry drags a rope
+    partly out of view, up to ``recoveries`` carries in a row draw it back (:func:`robot.choice.view_recovery`)
+    before the episode stops with ``left_view``. With ``out``, each step writes ``step-NN.png`` (the camera
+    image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller writes the summary (see
     :func:`write_run`). :attr:`Episode.reason` says why it stopped and :attr:`Episode.stop` names the kind.
     """
     import moves
-    from robot.grasp import plan_grasp
+    from robot.choice import grasp_for, ranked_moves, view_recovery
     from robot.grasp_draw import draw_grasp
     from robot.sim.render import render
 
     start = time.perf_counter()
+    if isinstance(costs, str):
+        costs = moves.Costs.parse(costs)
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -420,6 +494,8 @@ def run_episode(
     predicted: Diagram | None = None
     budget = max_steps
     had_out_of_view = False
+    in_a_row = 0  # view recoveries since the last diagram move
+    misses = 0  # grasps lost or missed in a row
     index = 0
     while True:
         t0 = time.perf_counter()
@@ -467,17 +543,37 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         if out_of_view and not had_out_of_view:
-            episode.reason, episode.stop = "a rope was dragged partly out of the camera's view", "left_view"
-            episode.failures.append(f"step {index}: {episode.reason}: {code}")
-            _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
-            break
+            drag = view_recovery(scene, world, mask=mask, lift=lift) if in_a_row < recoveries else None
+            if drag is None or index >= budget:
+                episode.reason, episode.stop = "a rope was dragged partly out of the camera's view", "left_view"
+                episode.failures.append(f"step {index}: {episode.reason}: {code}")
+                _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
+                break
+            record.move = {"kind": "VIEW", "crossings": [], "note": "draw the rope back into the camera's view"}
+            record.grasp = drag.to_json()
+            predicted = None
+            in_a_row += 1
+            picture = _draw_drag(frame.rgb, drag)
+            try:
+                _execute(world, "R2", drag, diameter, r1=r1, lift=lift, carry_speed=carry_speed)
+                world.settle(4.0)
+            except RobotError as e:
+                record.error = f"execution failed: {e}"
+                episode.failures.append(f"step {index}: {record.error}")
+                episode.reason, episode.stop = record.error, _failure_kind(e)
+                _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+                break
+            _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+            index += 1
+            continue
+        in_a_row = 0
         if index >= budget:
             episode.reason = f"step budget of {budget} moves used up with {len(scene.diagram)} crossing(s) left"
             episode.stop = "budget"
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         try:
-            plan = moves.plan(scene.diagram, strategy)
+            plan = moves.plan(scene.diagram, strategy, costs=costs)
         except moves.MovesError as e:
             record.error = f"planning failed: {e}"
             episode.failures.append(f"step {index}: {record.error}")
@@ -490,22 +586,27 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         step = plan.steps[0]
+        options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
+        chosen, motion = None, None
+        if choose == "geometry" and strategy == "optimal":
+            for cand in ranked_moves(scene, world, costs, **options):
+                if cand.error is not None:
+                    continue
+                try:  # the first that the arm can do (the reach mask is only a good guess of it)
+                    motion = _motion(world, cand.move.kind, cand.table, diameter, r1=r1, lift=lift)
+                except (UnreachableError, JointLimitError):
+                    continue
+                chosen, step = cand, cand.move
+                break
         record.move = step.to_json()
         record.predicted = format_code(step.result, "gauss")
         predicted = step.result
         try:
             move = step.to_move(scene.diagram)
-            gplan = plan_grasp(scene, move)
-            if r1 == "flip" and gplan.rotation is not None:
-                gplan = replace(gplan, target=flip_target(scene, gplan, beyond=flip_beyond, mask=mask))
-            gplan = _in_view_target(gplan, world.camera)
-            table = gplan.to_table(world.camera)
-            target, kept = reachable_target(world, table.grasp_xy, table.target_xy, height=lift + diameter / 2)
-            if kept < 1.0 and (table.rotation is None or r1 == "flip"):
-                px = world.camera.pixel_from_table(np.array([*target, 0.0]))
-                note = f"target out of the arm's reach: pull shortened to {kept:.0%}"
-                gplan = replace(gplan, target=(float(px[0]), float(px[1])), warnings=(*gplan.warnings, note))
-                table = replace(table, target_xy=target, warnings=(*table.warnings, note))
+            if chosen is not None and chosen.gplan is not None and chosen.table is not None:
+                gplan, table = chosen.gplan, chosen.table
+            else:
+                gplan, table, _ = grasp_for(scene, move, world, **options)
             record.grasp = _grasp_json(gplan, table)
             picture = draw_grasp(scene, gplan, image=frame.rgb, scale=1)
         except (RobotError, ValueError) as e:
@@ -515,14 +616,22 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         try:
-            _execute(world, move.kind, table, diameter, r1=r1, lift=lift, carry_speed=carry_speed)
+            _execute(world, move.kind, table, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion)
             world.settle(4.0)
         except RobotError as e:
             record.error = f"execution failed: {e}"
             episode.failures.append(f"step {index}: {record.error}")
-            episode.reason, episode.stop = record.error, _failure_kind(e)
+            kind = _failure_kind(e)
+            if kind in RETRIED and misses < MAX_MISSES and _let_go(world):
+                misses += 1  # the hand lost the rope or missed it: look again and replan
+                predicted = None
+                _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
+                index += 1
+                continue
+            episode.reason, episode.stop = record.error, kind
             _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
             break
+        misses = 0
         _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
         index += 1
     episode.wall_s = round(time.perf_counter() - start, 2)
@@ -548,8 +657,6 @@ def _mismatch_kind(predicted: Diagram, observed: Diagram) -> str:
 
 def _failure_kind(e: Exception) -> str:
     """A short name of what stopped an execution: unreachable, or the first simulation problem's kind."""
-    from robot.errors import JointLimitError, UnreachableError
-
     if isinstance(e, (UnreachableError, JointLimitError)):
         return "unreachable"
     problems = getattr(e, "problems", ())
@@ -576,6 +683,19 @@ def _in_view_target(gplan: Any, camera: Any) -> Any:
     new = g + f * d
     note = f"target within {VIEW_MARGIN_PX:.0f} px of the image border: pull shortened to {f:.0%}"
     return replace(gplan, target=(float(new[0]), float(new[1])), warnings=(*gplan.warnings, note))
+
+
+def _draw_drag(rgb: np.ndarray, drag: Any) -> np.ndarray:
+    """The camera image with a view recovery's grasp (a ring) and its pull (an arrow) marked."""
+    import cv2
+
+    out = np.ascontiguousarray(rgb[..., :3]).copy()
+    g = tuple(int(round(v)) for v in drag.grasp)
+    t = tuple(int(round(v)) for v in drag.target)
+    cv2.circle(out, g, 7, (255, 0, 255), 2, cv2.LINE_AA)
+    cv2.arrowedLine(out, g, t, (40, 200, 40), 2, cv2.LINE_AA, tipLength=0.15)
+    cv2.putText(out, "back into view", (5, 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    return out
 
 
 def _finish_record(

@@ -285,3 +285,28 @@ def test_rope_task_trains_resumes_and_evaluates(scene_folder, tmp_path):
     assert maps.rope.min() >= 0.0 and maps.rope.max() <= 1.0 and np.abs(maps.direction).max() <= 1.0
     metrics = evaluate(whole, scene_folder, limit=2)
     assert 0.0 <= metrics["exact"] <= 1.0 and metrics["direction_error"] >= 0.0
+
+
+def test_a_fine_tune_starts_from_the_init_weights_and_decays_its_lr(scene_folder, tmp_path):
+    import json
+
+    from perception.training.train import cosine_lr
+
+    cfg = dict(task="rope", crop=32, depth=2, base_width=4)
+    first = train(_config(scene_folder, tmp_path / "a", **cfg))
+    zero = train(_config(scene_folder, tmp_path / "b", init=str(first), lr=1e-12, steps=1, **cfg))
+    a, b = _state(first), _state(zero)  # a vanishing lr: the fine-tune is its init, to float16
+    learnt = [k for k in a if "running" not in k and "num_batches" not in k]  # batch-norm statistics still move
+    assert learnt and all(torch.allclose(a[k].float(), b[k].float(), atol=1e-3) for k in learnt)
+    fresh = train(_config(scene_folder, tmp_path / "g", lr=1e-12, steps=1, **cfg))
+    assert not all(torch.allclose(a[k].float(), _state(fresh)[k].float(), atol=1e-3) for k in learnt)
+    with pytest.raises(PerceptionError, match="architecture"):
+        train(_config(scene_folder, tmp_path / "c", init=str(first), **{**cfg, "base_width": 8}))
+    with pytest.raises(PerceptionError, match="no weights file"):
+        train(_config(scene_folder, tmp_path / "d", init=str(tmp_path / "none.pt"), **cfg))
+    with pytest.raises(PerceptionError, match="lr_decay"):
+        train(_config(scene_folder, tmp_path / "e", lr_decay="step", **cfg))
+    assert cosine_lr(1e-3, 0, 100) == pytest.approx(1e-3) and cosine_lr(1e-3, 100, 100) == pytest.approx(5e-5)
+    assert cosine_lr(1e-3, 25, 100) > cosine_lr(1e-3, 50, 100) > cosine_lr(1e-3, 75, 100)
+    decayed = train(_config(scene_folder, tmp_path / "f", lr_decay="cosine", **cfg))
+    assert json.loads(decayed.with_suffix(".json").read_text())["training"]["lr_decay"] == "cosine"

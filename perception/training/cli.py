@@ -50,6 +50,8 @@ def run_train(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
             crop=args.crop,
             clip_grad=args.clip_grad,
+            init=args.init,
+            lr_decay=args.lr_decay,
         )
         weights = train(config)
     except PerceptionError as e:
@@ -124,6 +126,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     t.add_argument("--val-every", type=_positive_int, help="validate every N steps (default: each epoch)")
     t.add_argument("--crop", type=_positive_int, help="rope task: train on square crops of this side (px)")
     t.add_argument("--clip-grad", type=_positive_float, help="clip each step's gradient norm to this")
+    t.add_argument("--init", help="start from this weights file (same task and architecture): a fine-tune")
+    t.add_argument("--lr-decay", choices=["cosine"], help="lower the lr on a cosine to lr/20 over the steps")
     t.add_argument("--no-progress", action="store_true", help="no tqdm bar")
     t.set_defaults(func=run_train)
 

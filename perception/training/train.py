@@ -38,7 +38,10 @@ class TrainConfig:
     together). ``max_minutes`` stops the run cleanly, after a checkpoint, once that much wall time has passed.
     Loss weights: ``rope_weight`` inside the gradient MSE, ``overlap_pos_weight`` inside the overlap loss,
     then ``w_gradient``, ``w_overlap``, ``w_ends`` on the three terms of the gradient task. ``crop`` (rope
-    task) trains on square crops of that side; ``clip_grad`` clips the gradient norm of each step.
+    task) trains on square crops of that side; ``clip_grad`` clips the gradient norm of each step. ``init``
+    names a weights file of the same task and architecture that the run starts from (a fine-tune, e.g. on
+    simulated camera images); ``lr_decay="cosine"`` lowers the learning rate from ``lr`` to ``lr / 20`` over
+    ``steps`` (None keeps it constant).
     """
 
     task: str
@@ -67,6 +70,8 @@ class TrainConfig:
     threads: int = 2
     crop: int | None = None
     clip_grad: float | None = None
+    init: str | None = None
+    lr_decay: str | None = None
     progress: bool = True
     log_every: int = 25
 
@@ -87,6 +92,10 @@ class TrainConfig:
                 raise PerceptionError(f"{name} must be a positive integer, got {v!r}")
         if not (self.lr > 0 and math.isfinite(self.lr)):
             raise PerceptionError(f"lr must be a positive number, got {self.lr!r}")
+        if self.lr_decay not in (None, "cosine"):
+            raise PerceptionError(f"lr_decay must be None or 'cosine', got {self.lr_decay!r}")
+        if self.init is not None and not Path(self.init).is_file():
+            raise PerceptionError(f"init: no weights file {self.init}")
         if self.max_minutes is not None and not self.max_minutes > 0:
             raise PerceptionError(f"max_minutes must be positive, got {self.max_minutes!r}")
 
@@ -121,6 +130,30 @@ def batch_indices(step: int, n: int, batch: int, seed: int) -> tuple[int, np.nda
     epoch, k = divmod(step, per_epoch)
     perm = np.random.default_rng([seed, 7919, epoch]).permutation(n)
     return epoch, perm[k * batch : (k + 1) * batch]
+
+
+def cosine_lr(lr: float, step: int, steps: int, floor: float = 0.05) -> float:
+    """The learning rate at ``step`` of ``steps`` on a cosine from ``lr`` down to ``floor * lr``."""
+    t = min(max(step / max(steps, 1), 0.0), 1.0)
+    return lr * (floor + (1 - floor) * 0.5 * (1 + math.cos(math.pi * t)))
+
+
+def _load_init(net: torch.nn.Module, config: TrainConfig) -> None:
+    """Start ``net`` from the weights file ``config.init``, which must hold the same task and architecture."""
+    from perception.errors import WeightsError
+    from perception.models import read_config
+
+    try:
+        cfg = read_config(config.init)
+        state = torch.load(config.init, map_location="cpu", weights_only=True)
+    except (WeightsError, OSError, RuntimeError, EOFError) as e:
+        raise PerceptionError(f"init: cannot read {config.init}: {e}") from e
+    if cfg.get("kind") != config.task:
+        raise PerceptionError(f"init: {config.init} holds a {cfg.get('kind')!r} model, not a {config.task!r} one")
+    mine = net.config_dict() if hasattr(net, "config_dict") else {}
+    if cfg["architecture"] != mine:
+        raise PerceptionError(f"init: {config.init} has architecture {cfg['architecture']}, this run builds {mine}")
+    net.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in state.items()})
 
 
 def _build_net(config: TrainConfig) -> torch.nn.Module:
@@ -178,7 +211,8 @@ def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
 
 
 _RESUME_KEYS = ("task", "ropes", "data", "batch", "lr", "seed", "base_width", "depth", "augment", "rope_weight",
-                "w_gradient", "w_overlap", "w_ends", "overlap_pos_weight", "crop", "clip_grad")  # fmt: skip
+                "w_gradient", "w_overlap", "w_ends", "overlap_pos_weight", "crop", "clip_grad", "init",
+                "lr_decay")  # fmt: skip
 
 
 def train(config: TrainConfig) -> Path:
@@ -205,6 +239,8 @@ def train(config: TrainConfig) -> Path:
         Samples = GradientSamples if config.task == "gradient" else DetectorSamples
         ds = Samples(source, augment=config.augment, seed=config.seed)
     net = _build_net(config)
+    if config.init is not None:
+        _load_init(net, config)
     opt = torch.optim.Adam(net.parameters(), lr=config.lr)
     step, history, used_seconds, running = 0, [], 0.0, {}
     if config.resume and ckpt_file.exists():
@@ -242,6 +278,9 @@ def train(config: TrainConfig) -> Path:
             batch = collate_detector(items)
         else:
             batch = {k: torch.stack([it[k] for it in items]) for k in items[0]}
+        if config.lr_decay == "cosine":
+            for group in opt.param_groups:
+                group["lr"] = cosine_lr(config.lr, step, config.steps)
         loss, parts = _loss(config, net, batch)
         opt.zero_grad(set_to_none=True)
         loss.backward()

@@ -460,10 +460,11 @@ class World:
         centre = np.asarray(pb.getBasePositionAndOrientation(r.bodies[link], physicsClientId=self.client)[0])
         gap = float(np.linalg.norm(centre - tcp))
         if gap > tolerance:
-            raise SimulationError(
+            text = (
                 f"rope {rope} link {link} is {gap * 1000:.0f} mm from the TCP at {np.round(tcp, 3).tolist()}; "
                 f"a grasp needs it within {tolerance * 1000:.0f} mm"
             )
+            raise SimulationError(text, [Problem("grasp_miss", rope, link, text)])
         self.hand.grasp(rope, link, r.bodies[link])
         return link
 

@@ -1,0 +1,124 @@
+"""robot.choice: the first moves of the cheapest plans, their ranking for the arm, end pulls kept in view,
+and drawing a rope back into the camera's view."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import moves
+from knotcore.notation import parse
+from knotcore.primitives import MoveKind, find_moves
+from perception.scene import Scene
+from robot.choice import Candidate, _roomiest_end_pull, first_moves
+from robot.grasp import plan_grasp
+from robot.loop import VIEW_MARGIN_PX, _in_view_target, end_target
+
+
+def test_first_moves_are_those_of_the_cheapest_plans():
+    loop = parse("U1- O1-")  # one kink of a rope with free ends: R1 or either end pull
+    kinds = sorted((m.kind.value, m.end) for m, _ in first_moves(loop))
+    assert kinds == [("END", (0, "head")), ("END", (0, "tail")), ("R1", None)]
+    assert all(cost == 1.0 for _, cost in first_moves(loop))
+    dear = first_moves(loop, moves.Costs(r1=4.0))  # R1 priced out: only the end pulls are left
+    assert sorted(m.end for m, _ in dear) == [(0, "head"), (0, "tail")]
+
+
+@pytest.mark.parametrize("code", ["O1- U1- O2+ U2+", "U1+ U2- O3- O2- O1+ U3-", "O1+ U2+ O3+ U1+ O2+ U3+"])
+@pytest.mark.parametrize("costs", [None, "r1=4,r2=2.5"])
+def test_every_first_move_starts_a_plan_of_the_least_cost(code, costs):
+    d = parse(code)
+    c = moves.Costs.parse(costs) if costs else moves.Costs()
+    best = moves.plan(d, "optimal", costs=c).cost
+    found = first_moves(d, c)
+    assert found
+    for step, cost in found:
+        assert cost == pytest.approx(best)
+        rest = moves.plan(step.result, "optimal", costs=c)
+        assert rest.reached_zero and c.of(step.kind) + rest.cost == pytest.approx(best)
+    every = {(m.kind, m.end, tuple(m.crossings)) for m in find_moves(d, [MoveKind.R2, MoveKind.R1, MoveKind.END])}
+    assert {(s.kind, s.end, tuple(s.crossings)) for s, _ in found} <= every
+
+
+def _end_plan(a, b):
+    scene = Scene.from_polylines([np.array(a, float), np.array(b, float)], widths=[8.0, 8.0])
+    pull = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
+    return scene, plan_grasp(scene, pull)
+
+
+def test_candidates_rank_by_plan_cost_then_reach_then_effort():
+    scene, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    step = SimpleNamespace(kind=MoveKind.END)
+    near = Candidate(step, 2.0, gplan, None, True, 1.0, 100.0)
+    far = Candidate(step, 2.0, gplan, None, True, 1.0, 300.0)
+    cut = Candidate(step, 2.0, gplan, None, True, 0.5, 100.0)  # half its pull lost to the limits
+    out = Candidate(step, 2.0, gplan, None, False, 1.0, 10.0)
+    dear = Candidate(step, 3.0, gplan, None, True, 1.0, 1.0)
+    failed = Candidate(step, 2.0, error="no grasp")
+    assert cut.effort == pytest.approx(100.0 + 2 * gplan.pull_px)
+    ranked = sorted([dear, failed, out, cut, far, near], key=Candidate.sort_key)
+    assert ranked == [near, far, cut, out, failed, dear]
+
+
+def test_an_end_pull_cut_by_the_border_is_turned_to_keep_more_of_it():
+    scene, gplan = _end_plan([[420, 160, 0], [630, 160, 0]], [[520, 60, 1], [520, 260, 1]])
+    assert gplan.target[0] > 640 - VIEW_MARGIN_PX  # the seed's pull runs to the right, out of the view
+    camera = SimpleNamespace(width=640, height=320)
+    world = SimpleNamespace(camera=camera)
+    straight = _in_view_target(gplan, camera).pull_px
+    turned = _roomiest_end_pull(gplan, world)
+    assert _in_view_target(turned, camera).pull_px > straight + 20
+    assert turned.pull_px == pytest.approx(gplan.pull_px)  # the same pull, in another direction
+    away = np.subtract(turned.target, turned.grasp) @ np.subtract(gplan.grasp, scene.crossings[1].centre)
+    assert away > 0  # still away from the crossing
+    assert any("turned" in w for w in turned.warnings)
+    inside, _ = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    kept = _roomiest_end_pull(plan_grasp(inside, [m for m in find_moves(inside.diagram, ["END"])][0]), world)
+    assert not any("turned" in w for w in kept.warnings)  # nothing to gain: left as the seed planned it
+
+
+def test_end_target_pulls_by_the_arc_length_of_a_curled_end():
+    straight, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    assert end_target(straight, gplan, "head", factor=1.2) == pytest.approx(gplan.target)  # arc = chord here
+    curl = [[240, 150, 0], [240, 100, 0], [170, 100, 0], [170, 170, 0], [500, 170, 0]]  # the end curls back
+    scene, gplan = _end_plan(curl, [[300, 60, 1], [300, 260, 1]])
+    arc = gplan.arc_length
+    t = end_target(scene, gplan, "head", factor=1.2)
+    assert math.dist(t, gplan.grasp) == pytest.approx(1.2 * arc)
+    assert math.dist(t, gplan.grasp) > gplan.pull_px + 100  # the seed's straight distance is far shorter
+    direction = np.subtract(t, gplan.grasp) / math.dist(t, gplan.grasp)
+    seed = np.subtract(gplan.target, gplan.grasp) / gplan.pull_px
+    assert direction == pytest.approx(seed)
+
+
+pytest.importorskip("pybullet")
+
+
+def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
+    from knotcore.diagram import End
+    from robot.choice import RECOVERY_GRASP_PX, view_recovery
+    from robot.loop import scene_from_world
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    with World(seed=1) as world:
+        y = np.linspace(-0.1, 0.5, 40)  # the view ends at y = 0.42 m: the rope's tail lies out of it
+        world.add_rope(np.column_stack([np.full(40, 0.5), y, np.full(40, 0.006)]), RopeSpec(length=0.59))
+        world.settle(0.5)
+        scene = scene_from_world(world)
+        strand = scene.diagram.strands[0]
+        assert End.OUT_OF_VIEW in (strand.head, strand.tail)
+        drag = view_recovery(scene, world, mask=None, lift=0.1)
+        w, h = scene.image_size
+        border = scene.ropes[0].polyline[0 if strand.head is End.OUT_OF_VIEW else -1][:2]
+        assert drag is not None and drag.strand == 0
+        assert math.dist(drag.grasp, border) == pytest.approx(RECOVERY_GRASP_PX[0], abs=2.0)
+        centre = np.array([(w - 1) / 2, (h - 1) / 2])
+        assert np.linalg.norm(np.subtract(drag.target, centre)) < np.linalg.norm(np.subtract(drag.grasp, centre)) - 50
+        assert drag.to_json()["rule"] == "view-recovery"
+        world.remove_ropes()
+        inside = np.column_stack([np.full(40, 0.5), np.linspace(-0.2, 0.2, 40), np.full(40, 0.006)])
+        world.add_rope(inside, RopeSpec(length=0.39))
+        world.settle(0.5)
+        assert view_recovery(scene_from_world(world), world, mask=None, lift=0.1) is None  # all in view
