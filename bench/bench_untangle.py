@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--flip-beyond", type=float, default=None, help="robot.loop.flip_target's beyond")
     p.add_argument("--lift", type=float, default=None, help="carry height above the rope (m)")
     p.add_argument("--carry-speed", type=float, default=None, help="carry speed (m/s)")
-    p.add_argument("--costs", default=None, help="move costs for the strategy, e.g. r1=4,r2=2 (moves.Costs.parse)")
+    p.add_argument("--costs", default="arm", help="move costs: arm (robot.choice.ARM_COSTS), unit, or r1=4,r2=2")
     p.add_argument("--end-arc", type=float, default=None, help="end pull: x arc length (loop.end_target)")
     p.add_argument("--choose", choices=("geometry", "plan"), default=None, help="optimal: first move by")
     p.add_argument("--table-only", action="store_true", help="print the table of the results file and stop")

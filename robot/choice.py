@@ -30,8 +30,21 @@ from perception.scene import Scene
 from robot.errors import RobotError
 from robot.grasp import GraspPlan, TablePlan, grasp_yaw, plan_grasp
 
-__all__ = ["Candidate", "Drag", "grasp_for", "first_moves", "ranked_moves", "view_recovery", "RECOVERY_PULL_PX"]
+__all__ = [
+    "Candidate",
+    "Drag",
+    "grasp_for",
+    "first_moves",
+    "ranked_moves",
+    "view_recovery",
+    "RECOVERY_PULL_PX",
+    "ARM_COSTS",
+    "parse_costs",
+]
 
+#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls first, then R2 (dearer
+#: than two end pulls), R1 last; the loop's default with the optimal strategy
+ARM_COSTS = "r1=4,r2=2.5"
 #: how far (px) a view recovery draws the rope back toward the middle of the view
 RECOVERY_PULL_PX = 120.0
 #: where along the rope (px from the border) a view recovery grasps it, tried in this order
@@ -102,6 +115,14 @@ class Drag:
                 f"take it to ({self.target[0]:.0f}, {self.target[1]:.0f})"
             ),
         }
+
+
+def parse_costs(text: str | None) -> Costs | None:
+    """Move costs from text: ``"arm"`` (:data:`ARM_COSTS`), ``"unit"`` or None (every move costs 1), or
+    :meth:`moves.Costs.parse`'s ``"r1=4,r2=2"``."""
+    if text is None or text.strip() == "unit":
+        return None
+    return Costs.parse(ARM_COSTS if text.strip() == "arm" else text)
 
 
 def grasp_for(

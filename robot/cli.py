@@ -1,10 +1,11 @@
 """``python -m robot``: the untangling loop in simulation.
 
-``python -m robot untangle [--seed S] [--ropes 1|2] [--crossings N] [--oracle] [--strategy paper|wakamatsu|optimal]
-[--max-steps K] [--out DIR] [--json] [--gui]`` makes a random tangle (seeded), then perceives, plans and acts
-until 0 crossings or a failure, printing each step and writing a run folder: one picture per step (the camera
-image with grasp and target marked; for vision also the annotated recognition), ``summary.gif`` and
-``report.json``. Bad input exits 2 with one ``error:`` line; an episode that does not reach 0 exits 1.
+``python -m robot untangle [--seed S] [--ropes 1|2] [--crossings N] [--oracle] [--strategy optimal|paper|wakamatsu]
+[--costs arm|unit|r1=4,...] [--max-steps K] [--out DIR] [--json] [--gui]`` makes a random tangle (seeded),
+then perceives, plans and acts until 0 crossings or a failure, printing each step and writing a run folder:
+one picture per step (the camera image with grasp and target marked; for vision also the annotated
+recognition), ``summary.gif`` and ``report.json``. Bad input exits 2 with one ``error:`` line; an episode
+that does not reach 0 exits 1.
 
 ``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S]`` writes
 rendered tangles with their ground truth in the synthetic data folders' layout (:mod:`robot.sim.dataset`),
@@ -40,8 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
         default="trace",
         help="the vision pipeline without --oracle: trace (default) or the seed's",
     )
-    p.add_argument("--strategy", default="paper", help="a moves strategy: paper, wakamatsu, optimal")
-    p.add_argument("--costs", default=None, help="move costs for the strategy, e.g. r1=4,r2=2 (names: r1 r2 r3 end)")
+    p.add_argument("--strategy", default="optimal", help="a moves strategy: optimal (default), paper, wakamatsu")
+    p.add_argument("--costs", default="arm", help="move costs: arm (default: end pulls first), unit, or e.g. r1=4,r2=2")
     p.add_argument(
         "--max-steps", type=int, default=None, help="step budget in moves (default: max(12, 3 x the optimal plan))"
     )
@@ -90,7 +91,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.strategy not in moves.STRATEGIES:
         return _error(f"unknown strategy {args.strategy!r}; choose from {', '.join(sorted(moves.STRATEGIES))}")
     try:
-        costs = moves.Costs.parse(args.costs) if args.costs else None
+        from robot.choice import parse_costs
+
+        costs = parse_costs(args.costs)
     except moves.MovesError as e:
         return _error(f"--costs: {e}")
     from robot.loop import OraclePerceiver, VisionPerceiver, run_episode, write_run

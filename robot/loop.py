@@ -462,18 +462,21 @@ def run_episode(
 ) -> Episode:
     """Run the loop on ``world`` until 0 crossings, a failure, or the step budget; see the module docstring.
 
-    ``max_steps`` is the budget in moves (default :func:`step_budget` of the first observation's optimal
-    plan: max(12, 3 x its length)). ``r1`` chooses how an R1 loop is removed (see :func:`_execute`;
-    ``flip_beyond`` is :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed``
-    (m/s) shape every carry. ``costs`` (a :class:`moves.Costs` or its text, ``"r1=4,r2=2"``) prices the moves
-    for the strategy (the optimal planner then prefers the cheap kinds). ``choose="geometry"`` (with the
-    ``optimal`` strategy) takes, among the first moves of all cheapest plans, the one best for the arm
-    (:func:`robot.choice.ranked_moves`); ``"plan"`` takes the plan's own first move. ``end_arc`` sets the end
-    pull's length from the rope's arc length (:func:`end_target`; None: the seed's). When a carry drags a rope
-    partly out of view, up to ``recoveries`` carries in a row draw it back (:func:`robot.choice.view_recovery`)
-    before the episode stops with ``left_view``. With ``out``, each step writes ``step-NN.png`` (the camera
-    image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller writes the summary (see
-    :func:`write_run`). :attr:`Episode.reason` says why it stopped and :attr:`Episode.stop` names the kind.
+    ``max_steps`` is the budget in moves (default :func:`step_budget` of the first observation's plans:
+    max(12, 3 x the longer of the optimal plan and the plan the strategy follows with ``costs``)).
+    ``costs`` (a :class:`moves.Costs`, or text for :func:`robot.choice.parse_costs`) prices the moves for the
+    strategy (the optimal planner then prefers the cheap kinds). ``choose="geometry"`` (with the ``optimal``
+    strategy) takes, among the first moves of all cheapest plans, the one best for the arm
+    (:func:`robot.choice.ranked_moves`) that it can plan a joint path for; ``"plan"`` takes the plan's own
+    first move. ``r1`` chooses how an R1 loop is removed (see :func:`_execute`; ``flip_beyond`` is
+    :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed`` (m/s) shape every
+    carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
+    seed's). When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
+    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; a slipped or missed
+    grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each step writes ``step-NN.png``
+    (the camera image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller
+    writes the summary (see :func:`write_run`). :attr:`Episode.reason` says why it stopped and
+    :attr:`Episode.stop` names the kind.
     """
     import moves
     from robot.choice import grasp_for, ranked_moves, view_recovery
@@ -482,7 +485,9 @@ def run_episode(
 
     start = time.perf_counter()
     if isinstance(costs, str):
-        costs = moves.Costs.parse(costs)
+        from robot.choice import parse_costs
+
+        costs = parse_costs(costs)
     out_dir = Path(out) if out is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -514,13 +519,16 @@ def run_episode(
         if index == 0:
             episode.initial_code = code
             had_out_of_view = out_of_view
+            followed = None  # the length of the plan the loop follows (its strategy, its costs)
             try:
                 best = moves.plan(scene.diagram, "optimal")
                 episode.optimal_moves = len(best.steps) if best.reached_zero else None
+                own = moves.plan(scene.diagram, strategy, costs=costs)
+                followed = len(own.steps) if own.reached_zero else None
             except moves.MovesError:
                 episode.optimal_moves = None
             if budget is None:
-                budget = step_budget(episode.optimal_moves)
+                budget = step_budget(max(episode.optimal_moves or 0, followed or 0) or None)
             episode.max_steps = budget
         if predicted is not None:
             record.matched_prediction = same_diagram(predicted, scene.diagram)

@@ -122,3 +122,15 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
         world.add_rope(inside, RopeSpec(length=0.39))
         world.settle(0.5)
         assert view_recovery(scene_from_world(world), world, mask=None, lift=0.1) is None  # all in view
+
+
+def test_costs_from_text():
+    from robot.choice import ARM_COSTS, parse_costs
+
+    assert parse_costs(None) is None and parse_costs("unit") is None
+    assert parse_costs("arm") == moves.Costs.parse(ARM_COSTS)
+    arm = parse_costs("arm")
+    assert 2 * arm.end < arm.r2 < arm.r1  # end pulls first, then R2, then R1
+    assert parse_costs("r2=3") == moves.Costs(r2=3.0)
+    with pytest.raises(moves.MovesError, match="name=value"):
+        parse_costs("fast")
