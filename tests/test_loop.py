@@ -176,4 +176,10 @@ def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
     drawn = np.linalg.norm(maps.direction, axis=-1) > 0.5
     assert (drawn & (maps.rope > 0)).sum() > 0.8 * (maps.rope > 0).sum()  # the scene lies on the rendered rope
     assert maps.overlap.sum() > 0 and maps.ends.sum() > 0
+    from perception.nets import RopeNet
+    from perception.training.evaluate import evaluate_rope, tune_tracer
+
+    net = RopeNet(base_width=4, depth=2)  # validation on a folder without gradient maps
+    assert set(evaluate_rope(net, src, src.ids)) >= {"rope_iou", "exact"}
+    assert tune_tracer(net, src, src.ids)
     assert main(["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "3", "1"]) == 2

@@ -61,7 +61,7 @@ def evaluate_rope(
     exact = 0
     ids = list(source.ids if ids is None else ids)
     for sid in ids:
-        s = source.sample(sid)
+        s = source.sample(sid, gradient=False)  # rope maps need no gradient map (sim folders have none)
         scene = source.scene(sid)
         truth = RopeMaps.from_truth(scene, s.mask, s.overlap, s.ends)
         x = torch.from_numpy(np.ascontiguousarray(s.image)).permute(2, 0, 1)[None].float() / 255.0
@@ -197,7 +197,7 @@ def tune_tracer(
     scores = [0] * len(settings)
     ids = list(source.ids if ids is None else ids)
     for sid in ids:
-        s = source.sample(sid)
+        s = source.sample(sid, gradient=False)
         truth = source.scene(sid).diagram.canonical()
         x = torch.from_numpy(np.ascontiguousarray(s.image)).permute(2, 0, 1)[None].float() / 255.0
         maps = rope_maps_of(net(x))
