@@ -568,9 +568,12 @@ def run_episode(
             except RobotError as e:
                 record.error = f"execution failed: {e}"
                 episode.failures.append(f"step {index}: {record.error}")
-                episode.reason, episode.stop = record.error, _failure_kind(e)
-                _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
-                break
+                kind = _failure_kind(e)
+                if not (kind in RETRIED and misses < MAX_MISSES and _let_go(world)):
+                    episode.reason, episode.stop = record.error, kind
+                    _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+                    break
+                misses += 1  # the hand lost the rope or missed it: look again
             _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
             index += 1
             continue
