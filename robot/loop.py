@@ -2,7 +2,8 @@
 
 One step: park the arm, render the overhead camera, perceive a :class:`~perception.scene.Scene` (the vision
 pipeline on the rendered image, or the oracle: the ropes' own joint points seen through the camera model),
-plan with a :mod:`moves` strategy, take the plan's first move, turn it into an image-space grasp
+plan with a :mod:`moves` strategy, take the plan's first move (with the optimal strategy: the first move of
+a cheapest plan that is best for the arm, :mod:`robot.choice`), turn it into an image-space grasp
 (:func:`robot.grasp.plan_grasp`), then table-frame numbers (:meth:`~robot.grasp.GraspPlan.to_table`), a
 Cartesian path and its inverse kinematics (:func:`robot.paths.plan_primitive`), and execute it in the
 :class:`~robot.sim.world.World`. The next observation is compared with the diagram the move predicts
