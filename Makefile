@@ -36,6 +36,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_planners.py
 	$(PY) bench/bench_iiwa.py
 	$(PY) bench/bench_sim.py
+	$(PY) bench/bench_primitives.py
 	$(PY) bench/bench_perception.py
 
 clean:

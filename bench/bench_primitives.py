@@ -8,7 +8,7 @@ move did as predicted (the same diagram up to relabelling), made progress (fewer
 view), or made things worse (more crossings). One JSON line per (seed, crossings, kind) is appended to
 ``--results`` (a rerun resumes); the table is printed at the end (``--table-only`` prints it and stops).
 
-``--lift`` and ``--set robot.grasp.RING_RADIUS_PX=60`` (any module constant) try variations; the key of a
+``--lift``, ``--end-arc`` and ``--set robot.grasp.RING_RADIUS_PX=60`` (any module constant) try variations; the key of a
 result holds them, so variations are kept apart in one file.
 """
 
@@ -35,7 +35,7 @@ def _ints(text: str) -> list[int]:
     return [int(v) for v in text.split(",")]
 
 
-def run_one(seed: int, crossings: int, kind: str, lift: float) -> dict[str, Any]:
+def run_one(seed: int, crossings: int, kind: str, lift: float, end_arc: float | None = None) -> dict[str, Any]:
     """Make the tangle, execute the first ``kind`` move on it and report what became of it."""
     from knotcore.primitives import MoveKind, find_moves
     from moves._common import seed_order
@@ -63,7 +63,7 @@ def run_one(seed: int, crossings: int, kind: str, lift: float) -> dict[str, Any]
         mask = reach_mask(world.camera, tool=world.tool, heights=(d / 2, d / 2 + lift))
         try:
             move = step.to_move(scene.diagram)
-            gplan, table, _ = grasp_for(scene, move, world, mask=mask, lift=lift)
+            gplan, table, _ = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc)
             rec["pull_px"] = round(gplan.pull_px, 1)
             loop._execute(world, move.kind, table, d, lift=lift)
             world.settle(4.0)
@@ -105,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--crossings", default="2,3")
     p.add_argument("--kinds", default="END,R2,R1")
     p.add_argument("--lift", type=float, default=None, help="carry height above the rope (m; default the seed's)")
+    p.add_argument("--end-arc", type=float, default=None, help="end pulls: this x the arc length (loop.end_target)")
     p.add_argument("--set", action="append", default=[], metavar="MODULE.NAME=VALUE", help="set a module constant")
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     p.add_argument("--table-only", action="store_true")
@@ -112,7 +113,9 @@ def main(argv: list[str] | None = None) -> int:
     from robot import paths
 
     lift = paths.LIFT if args.lift is None else args.lift
-    variant = ",".join(sorted(args.set + ([f"lift={args.lift}"] if args.lift is not None else [])))
+    extra = [f"lift={args.lift}"] if args.lift is not None else []
+    extra += [f"end_arc={args.end_arc}"] if args.end_arc is not None else []
+    variant = ",".join(sorted(args.set + extra))
     for item in args.set:
         name, _, value = item.partition("=")
         module, _, const = name.rpartition(".")
@@ -134,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
         ]
         args.results.parent.mkdir(parents=True, exist_ok=True)
         for s, c, k in tqdm(jobs, desc="moves"):
-            rec = {"variant": variant, **run_one(s, c, k, lift)}
+            rec = {"variant": variant, **run_one(s, c, k, lift, args.end_arc)}
             rows.append(rec)
             with args.results.open("a") as f:
                 f.write(json.dumps(rec) + "\n")
