@@ -21,8 +21,8 @@ from collections.abc import Sequence
 
 __all__ = ["main", "build_parser", "DEFAULT_SCENE"]
 
-#: the built-in default scene of the README's main command: one rope, two crossings, seed 2
-DEFAULT_SCENE = {"seed": 2, "ropes": 1, "crossings": 2}
+#: the built-in default scene of the README's main command: one rope, two crossings, seed 3
+DEFAULT_SCENE = {"seed": 3, "ropes": 1, "crossings": 2}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m robot", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("untangle", help="untangle a random tangle in simulation")
-    p.add_argument("--seed", type=int, default=DEFAULT_SCENE["seed"], help="seeds the tangle (default 2)")
+    p.add_argument("--seed", type=int, default=DEFAULT_SCENE["seed"], help="seeds the tangle (default 3)")
     p.add_argument("--ropes", type=int, choices=(1, 2), default=DEFAULT_SCENE["ropes"])
     p.add_argument("--crossings", type=int, default=DEFAULT_SCENE["crossings"], help="1-8 (one rope), 1-6 (two)")
     p.add_argument("--ends", choices=("free", "out"), default="free", help="two ropes: ends in view or out of view")
