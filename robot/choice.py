@@ -53,6 +53,9 @@ RECOVERY_GRASP_PX = (40.0, 70.0, 100.0)
 SHORTFALL_WEIGHT = 2.0
 #: end pulls whose pull the limits shorten try directions this far (degrees) either side of the seed's
 END_TURNS_DEG = (20.0, 40.0, 60.0)
+#: diagrams with more crossings than this are not ranked (the plan's own first move is taken): a cheapest
+#: plan per candidate costs too much there, and so many crossings usually mean a misread frame
+RANK_MAX_CROSSINGS = 12
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
@@ -197,9 +200,12 @@ def _roomiest_end_pull(gplan: GraspPlan, world: Any) -> GraspPlan:
 def first_moves(diagram: Diagram, costs: Costs | None = None) -> list[tuple[AbstractMove, float]]:
     """Every reducing first move (R2, R1, end pull) of a cheapest plan of ``diagram`` under ``costs``, with
     that plan's cost: each move's cost plus :func:`moves.optimal_plan`'s cost from its result. Empty when
-    no reducing move starts a plan that reaches 0 crossings."""
+    no reducing move starts a plan that reaches 0 crossings, or the diagram has more than
+    :data:`RANK_MAX_CROSSINGS` crossings."""
     import moves
 
+    if len(diagram) > RANK_MAX_CROSSINGS:
+        return []
     costs = costs or Costs()
     found = []
     for m in find_moves(diagram, _REDUCING):

@@ -134,3 +134,13 @@ def test_costs_from_text():
     assert parse_costs("r2=3") == moves.Costs(r2=3.0)
     with pytest.raises(moves.MovesError, match="name=value"):
         parse_costs("fast")
+
+
+def test_a_diagram_with_too_many_crossings_is_not_ranked():
+    from robot.choice import RANK_MAX_CROSSINGS
+
+    n = RANK_MAX_CROSSINGS + 1  # a rope coiled n + 1 times: a long chain of kinks
+    code = " ".join(f"U{i}- O{i}-" for i in range(1, n + 1))
+    assert len(parse(code)) == n and first_moves(parse(code)) == []
+    small = " ".join(f"U{i}- O{i}-" for i in range(1, 4))
+    assert first_moves(parse(small))
