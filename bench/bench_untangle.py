@@ -20,6 +20,7 @@ import argparse
 import collections
 import json
 import math
+import multiprocessing
 import statistics
 import sys
 import time
@@ -203,7 +204,8 @@ def main(argv: list[str] | None = None) -> int:
                 for job in todo:
                     record(run_job(job))
             else:
-                with ProcessPoolExecutor(args.jobs) as pool:
+                # spawned, not forked: a worker forked after torch has started its threads (vision) hangs
+                with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
                     for fut in as_completed([pool.submit(run_job, j) for j in todo]):
                         record(fut.result())
     records = [r for r in load(args.results) if r["key"] in wanted]
