@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from bench_module import load_bench
 
 from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps
-
-_PATH = Path(__file__).resolve().parents[1] / "bench" / "bench_perception.py"
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("bench_perception", _PATH)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_bench("bench_perception")
 
 
 @pytest.fixture(scope="module")
