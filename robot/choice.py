@@ -28,7 +28,7 @@ from moves.abstract import AbstractMove
 from moves.costs import Costs
 from perception.scene import Scene
 from robot.errors import RobotError
-from robot.grasp import GraspPlan, TablePlan, grasp_yaw, plan_grasp
+from robot.grasp import GraspPlan, TablePlan, grasp_yaw, plan_grasp, table_points
 
 __all__ = [
     "Candidate",
@@ -288,12 +288,11 @@ def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: fl
                 u = u / max(float(np.hypot(*u)), 1e-9)
                 probe = _Probe(g, g + RECOVERY_PULL_PX * u)
                 kept_view = loop._in_view_target(probe, world.camera)
-                grasp_xy, target_xy = _table_points(world.camera, g, np.array(kept_view.target))
+                pose = table_points(world.camera, (float(g[0]), float(g[1])), kept_view.target, grasp_yaw(scene, k, s))
+                grasp_xy, target_xy, yaw, _ = pose
                 diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
                 target_xy, _ = loop.reachable_target(world, grasp_xy, target_xy, height=lift + diameter / 2)
                 target_px = world.camera.pixel_from_table(np.array([*target_xy, 0.0]))
-                yaw_px = grasp_yaw(scene, k, s)
-                yaw = _table_yaw(world.camera, g, yaw_px)
                 return Drag(
                     k, (float(g[0]), float(g[1])), (float(target_px[0]), float(target_px[1])), grasp_xy, target_xy, yaw
                 )
@@ -307,21 +306,3 @@ class _Probe:
     grasp: tuple[float, float]
     target: tuple[float, float]
     warnings: tuple[str, ...] = ()
-
-
-def _table_points(camera: Any, g: np.ndarray, t: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
-    pts = np.asarray(camera.table_from_pixel(np.array([g, t]), z=0.0), dtype=float)
-    return (float(pts[0, 0]), float(pts[0, 1])), (float(pts[1, 0]), float(pts[1, 1]))
-
-
-def _table_yaw(camera: Any, g: np.ndarray, yaw_px: float) -> float:
-    """An image-frame finger direction at ``g`` as a table-frame yaw in (-pi/2, pi/2]."""
-    step = np.array([math.cos(yaw_px), math.sin(yaw_px)])
-    pts = np.asarray(camera.table_from_pixel(np.array([g, g + 5.0 * step]), z=0.0), dtype=float)
-    d = pts[1, :2] - pts[0, :2]
-    a = math.atan2(d[1], d[0])
-    while a <= -math.pi / 2:
-        a += math.pi
-    while a > math.pi / 2:
-        a -= math.pi
-    return a

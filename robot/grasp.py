@@ -76,6 +76,7 @@ __all__ = [
     "TablePlan",
     "plan_grasp",
     "grasp_yaw",
+    "table_points",
     "rope_mask",
 ]
 
@@ -241,15 +242,7 @@ class GraspPlan:
             from robot.camera import Camera
 
             camera = Camera.default()
-        g = np.asarray(self.grasp, dtype=float)
-        step = np.array([math.cos(self.yaw), math.sin(self.yaw)])
-        px = np.array([g, self.target, g + 5.0 * step, g + (1.0, 0.0), g + (0.0, 1.0)])
-        pts = np.asarray(camera.table_from_pixel(px, z=0.0), dtype=float)[:, :2]
-        d = pts[2] - pts[0]
-        yaw = _wrap_half(math.atan2(d[1], d[0]))
-        jac = np.column_stack([pts[3] - pts[0], pts[4] - pts[0]])
-        # pixels are a mirror image of the diagram plane (y down), so a camera that looks down has det < 0
-        keeps_sense = float(np.linalg.det(jac)) < 0
+        grasp_xy, target_xy, yaw, keeps_sense = table_points(camera, self.grasp, self.target, self.yaw)
         rotation = None
         if self.rotation is not None:
             ccw = self.rotation.sense is Turn.COUNTERCLOCKWISE
@@ -257,8 +250,8 @@ class GraspPlan:
             rotation = angle if ccw == keeps_sense else -angle
         return TablePlan(
             kind=self.kind,
-            grasp_xy=(float(pts[0, 0]), float(pts[0, 1])),
-            target_xy=(float(pts[1, 0]), float(pts[1, 1])),
+            grasp_xy=grasp_xy,
+            target_xy=target_xy,
             yaw=yaw,
             lift_m=self.lift_m,
             rotation=rotation,
@@ -857,6 +850,25 @@ def _room(scene: Scene, g: np.ndarray, u: np.ndarray) -> float:
 
 def _pt(p: Sequence[float] | np.ndarray) -> Point:
     return (round(float(p[0]), 3), round(float(p[1]), 3))
+
+
+def table_points(camera: Camera, grasp: Point, target: Point, yaw: float) -> tuple[Point, Point, float, bool]:
+    """An image-space grasp (points in pixels, finger direction ``yaw`` in the image frame) on the table surface
+    z = 0 through ``camera``: grasp and target (m), the table-frame yaw in (-pi/2, pi/2] (a short step along the
+    image yaw, mapped), and whether the camera keeps the sense of a turn (pixels are a mirror image of the
+    diagram plane, y down, so a camera that looks down has a negative determinant)."""
+    g = np.asarray(grasp, dtype=float)
+    step = np.array([math.cos(yaw), math.sin(yaw)])
+    px = np.array([g, target, g + 5.0 * step, g + (1.0, 0.0), g + (0.0, 1.0)])
+    pts = np.asarray(camera.table_from_pixel(px, z=0.0), dtype=float)[:, :2]
+    d = pts[2] - pts[0]
+    jac = np.column_stack([pts[3] - pts[0], pts[4] - pts[0]])
+    return (
+        (float(pts[0, 0]), float(pts[0, 1])),
+        (float(pts[1, 0]), float(pts[1, 1])),
+        _wrap_half(math.atan2(d[1], d[0])),
+        float(np.linalg.det(jac)) < 0,
+    )
 
 
 def _wrap_half(a: float) -> float:
