@@ -168,6 +168,8 @@ class TraceDecoder:
         used = [st != 0 for st in state]
         pieces += self._untraced(field, pieces, starts, used)
         pieces = [q for q in pieces if len(q.pts) >= 3]
+        rings = [q for q in pieces if q.head_loose and q.tail_loose and _closed(q.pts, self.end_radius)]
+        pieces = [q for q in pieces if not any(q is r for r in rings)]  # before they are joined to rope
         traces, dangling = self._join(pieces)
         # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
         width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
@@ -176,6 +178,12 @@ class TraceDecoder:
         if len(keep) < len(traces):
             warnings.append(f"{len(traces) - len(keep)} short piece(s) of rope with no end in view dropped")
             traces, dangling = [traces[k] for k in keep], [dangling[k] for k in keep]
+        closed = [k for k, p in enumerate(traces) if dangling[k] and _closed(p, self.end_radius)
+                  and self._both_loose(p, starts)]  # fmt: skip
+        if rings or closed:  # a rope has ends: a closed ring with none is the rim of a can, a plate, a pattern
+            warnings.append(f"{len(rings) + len(closed)} closed ring(s) with no rope end dropped (a rope has ends)")
+            traces = [p for k, p in enumerate(traces) if k not in closed]
+            dangling = [d for k, d in enumerate(dangling) if k not in closed]
         if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
             prob = np.asarray(maps.rope, dtype=float)
             sure = [k for k, p in enumerate(traces) if _median_at(prob, p) >= self.min_rope_prob]
@@ -297,10 +305,17 @@ class TraceDecoder:
             u = f.dir_at(p0)
             if u is None:
                 break
-            fwd, hit_f = self._trace(f, p0, u, starts, used, traced)
+            fwd, hit_f = self._trace(f, p0, u, starts, used, traced, ring=True)
             if hit_f is not None:
                 used[hit_f] = True
-            back, hit_b = self._trace(f, p0, -u, starts, used, traced)
+            if hit_f is None and _closed(fwd, self.end_radius):  # round a ring back to where it began
+                out.append(_Piece(fwd, True, True))
+                draw_rope(traced, fwd, max(3.0, 0.8 * width))
+                continue
+            ahead = traced.copy()  # nor may the way back run along the way forward (round a ring twice)
+            if len(fwd) > 4:
+                draw_rope(ahead, fwd[4:], max(3.0, 0.8 * width))
+            back, hit_b = self._trace(f, p0, -u, starts, used, ahead)
             if hit_b is not None:
                 used[hit_b] = True
             piece = _Piece(np.vstack([back[::-1], fwd[1:]]), hit_b is None, hit_f is None)
@@ -309,15 +324,17 @@ class TraceDecoder:
         return out
 
     def _trace(self, f: _Field, p: np.ndarray, heading: np.ndarray, starts: list[Start], used: list[bool],
-               traced: np.ndarray | None = None) -> tuple[np.ndarray, int | None]:  # fmt: skip
+               traced: np.ndarray | None = None, ring: bool = False) -> tuple[np.ndarray, int | None]:  # fmt: skip
         """Follow the rope from ``p`` along ``heading``; the points, and the start it ended at (or None).
 
         With ``traced`` (a direction map of rope already traced, third channel 1 where drawn), the trace
-        also stops, loose, once it runs along traced rope for three steps: no rope is traced twice."""
+        also stops, loose, once it runs along traced rope for three steps: no rope is traced twice. With
+        ``ring`` (a trace from the middle of some rope) it stops where it comes back to ``p``: a ring."""
         pts = [p.copy()]
         along = 0
         mine = _Visited(max(2.0, 0.4 * f.local_width(p)))  # where this trace has been, and its direction
         cos_along = math.cos(2 * math.radians(self.turn_limit))
+        apart = max(3, int(2.0 * f.local_width(p) / self.step))  # steps between two passes through a spot
         origin = p.copy()
         gap, length, cos_limit = 0.0, 0.0, math.cos(math.radians(self.turn_limit))
         cos_bend = math.cos(math.radians(self.bend_limit))
@@ -383,6 +400,15 @@ class TraceDecoder:
                 along = 0
             if along >= 3:
                 return np.array(pts[: max(1, len(pts) - 3)], float).reshape(-1, 2), None
+            # nor pass a third time through one spot (a rope crosses a place at most twice): a trace going
+            # round and round, off by a little each time (the rim of a can, the stripes of a book), is cut
+            # back to where it came round the first time
+            passes = mine.enter(p, len(pts) - 1, apart)
+            if len(passes) >= 3:
+                return np.array(pts[: max(1, passes[1])], float).reshape(-1, 2), None
+            if ring and length >= 2 * math.pi * self.end_radius and math.hypot(*(p - origin)) <= self.end_radius:
+                pts.append(origin.copy())
+                return np.array(pts), None
             if length > 2 * self.end_radius:
                 hit = self._nearest(starts, p, origin, used)
                 if hit is not None:
@@ -544,11 +570,24 @@ def _with_confidence(scene: Scene, votes: dict[int, float], sure: float = 0.5) -
 
 
 class _Visited:
-    """Points a trace has passed, on a grid of ``cell`` px, with the doubled-angle direction it had there."""
+    """Points a trace has passed, on a grid of ``cell`` px, with the doubled-angle direction it had there,
+    and how many separate times it passed through each cell."""
 
     def __init__(self, cell: float) -> None:
         self.cell = cell
         self.seen: dict[tuple[int, int], tuple[float, float]] = {}
+        self.passes: dict[tuple[int, int], list[int]] = {}  # cell: the first step of each pass through it
+        self.last: dict[tuple[int, int], int] = {}  # cell: the latest step in it
+
+    def enter(self, p: np.ndarray, step: int, apart: int) -> list[int]:
+        """Record that the trace is at ``p`` at ``step``; a visit more than ``apart`` steps after the latest
+        one in the cell is a new pass. Returns the first step of every pass through the cell so far."""
+        key = int(p[0] // self.cell), int(p[1] // self.cell)
+        passes = self.passes.setdefault(key, [])
+        if step - self.last.get(key, -apart - 1) > apart:
+            passes.append(step)
+        self.last[key] = step
+        return passes
 
     def add(self, p: np.ndarray, c2: float, s2: float) -> None:
         self.seen[int(p[0] // self.cell), int(p[1] // self.cell)] = (c2, s2)
@@ -592,6 +631,12 @@ def _median_at(a: np.ndarray, pts: np.ndarray) -> float:
     xi = np.clip(np.round(pts[:, 0]).astype(int), 0, a.shape[1] - 1)
     yi = np.clip(np.round(pts[:, 1]).astype(int), 0, a.shape[0] - 1)
     return float(np.median(a[yi, xi]))
+
+
+def _closed(pts: np.ndarray, radius: float) -> bool:
+    """Whether a polyline comes back to where it began (ends within ``radius`` px, after going at least
+    ``2 pi radius`` round): a ring."""
+    return len(pts) > 2 and math.hypot(*(pts[-1] - pts[0])) <= radius and _length(pts) >= 2 * math.pi * radius
 
 
 def _length(pts: np.ndarray) -> float:

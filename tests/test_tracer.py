@@ -205,3 +205,29 @@ def test_crossings_carry_the_direction_maps_confidence():
     assert unsure.scene is not None and len(unsure.scene.crossings) == 1
     assert unsure.scene.crossings[1].confidence < 0.2
     assert any("crossing 1: the direction map hardly tells" in w for w in unsure.warnings)
+
+
+def _with_ring(maps: RopeMaps, centre: tuple[float, float], radius: float, width: int = 10, tilt: float = 0.0
+               ) -> RopeMaps:  # fmt: skip
+    """The maps with a ring painted in (a can's rim the network took for rope): rope along a circle, with the
+    circle's tangent turned by ``tilt`` degrees as direction, no overlap and no end."""
+    import cv2
+
+    ring = np.zeros(maps.shape, np.uint8)
+    cv2.circle(ring, (int(centre[0]), int(centre[1])), int(radius), 1, width)
+    yy, xx = np.nonzero(ring)
+    phi = np.arctan2(yy - centre[1], xx - centre[0]) + np.pi / 2 + np.radians(tilt)  # the tangent, turned
+    rope, direction = maps.rope.copy(), maps.direction.copy()
+    rope[yy, xx] = 1.0
+    direction[yy, xx] = np.stack([np.cos(2 * phi), np.sin(2 * phi)], axis=1)
+    return RopeMaps(rope, direction, maps.overlap, maps.ends)
+
+
+@pytest.mark.parametrize("radius, tilt", [(22.0, 0.0), (40.0, 0.0), (30.0, 10.0), (30.0, 20.0)])
+def test_a_ring_with_no_end_is_not_rope(radius, tilt):
+    """A ring is dropped; with a tilted direction map the trace spirals round it, off by a little each time,
+    and is cut back where it came round (a rope passes a spot at most twice), not traced round and round."""
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_with_ring(_maps(p), (560.0, 70.0), radius, tilt=tilt))
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert any("closed ring" in w for w in r.warnings), r.warnings
