@@ -102,6 +102,9 @@ class TraceDecoder:
     each other joined afterwards (``max_turn_join``: the widest joined whatever their directions, as an
     object may hide a bend); ``end_radius`` how near a start a trace must come to stop there; ``min_piece``
     the shortest stretch (in rope widths) kept when neither of its ends is at a rope end or the border;
+    ``min_stub`` the shortest (in rope widths) kept when one end is on the image border (an object's edge
+    seen as rope); ``max_straight`` the straightness (:func:`_straightness`) below which a trace over ten
+    widths long with no rope end at either end is a line of the cloth's pattern, not rope (0: none dropped);
     ``min_rope_prob`` the least median rope probability along a trace that keeps it (0: all kept).
     """
 
@@ -117,6 +120,8 @@ class TraceDecoder:
     end_radius: float = 10.0
     min_rope_area: int = 60
     min_piece: float = 4.0
+    min_stub: float = 16.0
+    max_straight: float = 0.035
     close: int = 0
     min_rope_prob: float = 0.0
     max_length: float = 6000.0
@@ -171,26 +176,38 @@ class TraceDecoder:
         rings = [q for q in pieces if q.head_loose and q.tail_loose and _closed(q.pts, self.end_radius)]
         pieces = [q for q in pieces if not any(q is r for r in rings)]  # before they are joined to rope
         traces, dangling = self._join(pieces)
-        # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
         width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
-        keep = [k for k, p in enumerate(traces) if not (dangling[k] and _length(p) < self.min_piece * width
-                                                         and self._both_loose(p, starts))]  # fmt: skip
-        if len(keep) < len(traces):
-            warnings.append(f"{len(traces) - len(keep)} short piece(s) of rope with no end in view dropped")
-            traces, dangling = [traces[k] for k in keep], [dangling[k] for k in keep]
+
+        def drop(bad: list[int], what: str | None) -> None:
+            nonlocal traces, dangling
+            if bad:
+                if what:
+                    warnings.append(f"{len(bad)} {what} dropped")
+                traces = [p for k, p in enumerate(traces) if k not in bad]
+                dangling = [d for k, d in enumerate(dangling) if k not in bad]
+
+        # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
+        drop([k for k, p in enumerate(traces) if dangling[k] and _length(p) < self.min_piece * width
+              and self._both_loose(p, starts)], "short piece(s) of rope with no end in view")  # fmt: skip
+        # a rope has ends: a closed ring with none is the rim of a can, a plate, a pattern
         closed = [k for k, p in enumerate(traces) if dangling[k] and _closed(p, self.end_radius)
                   and self._both_loose(p, starts)]  # fmt: skip
-        if rings or closed:  # a rope has ends: a closed ring with none is the rim of a can, a plate, a pattern
+        if rings or closed:
             warnings.append(f"{len(rings) + len(closed)} closed ring(s) with no rope end dropped (a rope has ends)")
-            traces = [p for k, p in enumerate(traces) if k not in closed]
-            dangling = [d for k, d in enumerate(dangling) if k not in closed]
+        drop(closed, None)
+        # a short stub that runs in from the border is an object's edge or a fold of cloth
+        drop([k for k, p in enumerate(traces) if _length(p) < self.min_stub * width and _at_border(p, w, h)],
+             "short stub(s) at the image border")  # fmt: skip
+        # a dead straight line with no rope end in view is the cloth's pattern (plaid, stripes), not rope
+        lines = [k for k, p in enumerate(traces) if _length(p) > 10 * width and _straightness(p) < self.max_straight
+                 and not self._at_end(p, starts)]  # fmt: skip
+        drop(lines, "dead straight line(s) with no rope end (the cloth's pattern)")
         if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
             prob = np.asarray(maps.rope, dtype=float)
-            sure = [k for k, p in enumerate(traces) if _median_at(prob, p) >= self.min_rope_prob]
-            if len(sure) < len(traces):
-                warnings.append(f"{len(traces) - len(sure)} trace(s) along which the rope map is below "
-                                f"{self.min_rope_prob} (median) dropped")  # fmt: skip
-                traces, dangling = [traces[k] for k in sure], [dangling[k] for k in sure]
+            drop(
+                [k for k, p in enumerate(traces) if _median_at(prob, p) < self.min_rope_prob],
+                f"trace(s) along which the rope map is below {self.min_rope_prob} (median)",
+            )
         for pts, dang in zip(traces, dangling):
             if dang:
                 warnings.append(f"the rope traced from {_fmt(pts[0])} ends at {_fmt(pts[-1])}, not at an end or "
@@ -476,6 +493,11 @@ class TraceDecoder:
                 return False
         return True
 
+    def _at_end(self, pts: np.ndarray, starts: list[Start]) -> bool:
+        """Whether either end of a traced polyline is at a rope end (not the border)."""
+        return any(s.kind == "end" and math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius
+                   for s in starts for p in (pts[0], pts[-1]))  # fmt: skip
+
     def _nearest(self, starts: list[Start], p: np.ndarray, origin: np.ndarray, used: list[bool], border: bool = False
                  ) -> int | None:  # fmt: skip
         best, best_d = None, self.end_radius * (2.0 if border else 1.0)
@@ -631,6 +653,22 @@ def _median_at(a: np.ndarray, pts: np.ndarray) -> float:
     xi = np.clip(np.round(pts[:, 0]).astype(int), 0, a.shape[1] - 1)
     yi = np.clip(np.round(pts[:, 1]).astype(int), 0, a.shape[0] - 1)
     return float(np.median(a[yi, xi]))
+
+
+def _at_border(pts: np.ndarray, w: int, h: int, within: float = 2.0) -> bool:
+    """Whether either end of a polyline lies on the image border."""
+    return any(p[0] <= within or p[1] <= within or p[0] >= w - 1 - within or p[1] >= h - 1 - within
+               for p in (pts[0], pts[-1]))  # fmt: skip
+
+
+def _straightness(pts: np.ndarray) -> float:
+    """How far a polyline strays from the line through its ends, as a share of its length (0: straight)."""
+    chord = pts[-1] - pts[0]
+    n = math.hypot(*chord)
+    if n == 0:
+        return 1.0
+    normal = np.array([-chord[1], chord[0]]) / n
+    return float(np.abs((pts - pts[0]) @ normal).max()) / max(_length(pts), 1e-9)
 
 
 def _closed(pts: np.ndarray, radius: float) -> bool:

@@ -231,3 +231,35 @@ def test_a_ring_with_no_end_is_not_rope(radius, tilt):
     r = TraceDecoder()(_with_ring(_maps(p), (560.0, 70.0), radius, tilt=tilt))
     assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
     assert any("closed ring" in w for w in r.warnings), r.warnings
+
+
+def _with_line(maps: RopeMaps, a: tuple[int, int], b: tuple[int, int], width: int = 8) -> RopeMaps:
+    """The maps with a straight line painted in, rope along it and its direction (a line of the cloth, or an
+    object's edge, that the network took for rope), no overlap and no end."""
+    import cv2
+
+    line = np.zeros(maps.shape, np.uint8)
+    cv2.line(line, a, b, 1, width)
+    phi = np.arctan2(b[1] - a[1], b[0] - a[0])
+    rope, direction = maps.rope.copy(), maps.direction.copy()
+    rope[line > 0] = 1.0
+    direction[line > 0] = (np.cos(2 * phi), np.sin(2 * phi))
+    return RopeMaps(rope, direction, maps.overlap, maps.ends)
+
+
+def test_a_straight_line_across_the_view_is_the_cloth_not_rope():
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_with_line(_maps(p), (0, 300), (639, 290)))  # border to border, below the rope
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert any("dead straight line" in w for w in r.warnings), r.warnings
+    kept = TraceDecoder(max_straight=0.0)(_with_line(_maps(p), (0, 300), (639, 290)))
+    assert kept.scene is not None and kept.scene.diagram.n_strands == 2
+
+
+def test_a_short_stub_at_the_border_is_dropped():
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_with_line(_maps(p), (600, 0), (630, 60)))  # a box's edge at the top right
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert any("short stub" in w for w in r.warnings), r.warnings
+    kept = TraceDecoder(min_stub=0.0)(_with_line(_maps(p), (600, 0), (630, 60)))
+    assert kept.scene is not None and kept.scene.diagram.n_strands == 2
