@@ -10,9 +10,9 @@ from perception.encoding import TWO_ROPE_SPLIT, position_of_w, w_value
 from perception.errors import ImageError, PerceptionError
 from perception.scene import arc_lengths
 from perception.synth import generate_scene
-from perception.synth.backgrounds import TEST_FAMILIES, TRAIN_FAMILIES
+from perception.synth.backgrounds import TEST_FAMILIES, TRAIN_FAMILIES, WIDE_FAMILIES
 from perception.synth.curves import footprint_half_length
-from perception.synth.distractors import TEST_DISTRACTORS, TRAIN_DISTRACTORS
+from perception.synth.distractors import TEST_DISTRACTORS, TRAIN_DISTRACTORS, WIDE_DISTRACTORS
 from perception.synth.truth import read_yolo, yolo_lines
 
 CASES = [("one", 0, 1), ("one", 3, 2), ("two-out", 2, 3), ("two-in", 4, 4), ("two-out", 1, 5), ("one", 5, 6)]
@@ -130,6 +130,22 @@ def test_splits_are_disjoint():
         tr = generate_scene(200 + s, kind="one", crossings=(0, 1), split="train")
         assert tr.meta["background"] in TRAIN_FAMILIES
         assert set(tr.meta["distractors"]) <= set(TRAIN_DISTRACTORS)
+
+
+def test_the_wide_training_split_adds_pinstripes_and_trays_and_nothing_held_out():
+    wide_f, wide_d = set(TRAIN_FAMILIES + WIDE_FAMILIES), set(TRAIN_DISTRACTORS + WIDE_DISTRACTORS)
+    assert not wide_f & set(TEST_FAMILIES) and not wide_d & set(TEST_DISTRACTORS)
+    seen_f, seen_d = set(), set()
+    for s in range(16):
+        sc = generate_scene(300 + s, kind="one", crossings=(0, 1), split="train-wide")
+        seen_f.add(sc.meta["background"])
+        seen_d.update(sc.meta["distractors"])
+    assert seen_f <= wide_f and seen_d <= wide_d
+    assert set(WIDE_FAMILIES) & seen_f and set(WIDE_DISTRACTORS) & seen_d  # the additions are drawn
+    # the plain training split is unchanged by them (its datasets reproduce)
+    assert generate_scene(200, kind="one", crossings=(0, 1), split="train").meta["background"] in TRAIN_FAMILIES
+    with pytest.raises(PerceptionError, match="split must be one of"):
+        generate_scene(1, split="wide")
 
 
 def test_photo_backgrounds(tmp_path):

@@ -1,8 +1,8 @@
 """Procedural tablecloths in families, and user photos cropped to the frame.
 
-Training uses :data:`TRAIN_FAMILIES`, the benchmark :data:`TEST_FAMILIES`; the two sets are disjoint so
-the benchmark measures unseen backgrounds. Every procedural cloth gets a fabric weave, wrinkles and a
-soft light gradient. Images are float32 (H, W, 3) RGB in [0, 1].
+Training uses :data:`TRAIN_FAMILIES` (the ``"train-wide"`` split adds :data:`WIDE_FAMILIES`), the benchmark
+:data:`TEST_FAMILIES`; the sets are disjoint so the benchmark measures unseen backgrounds. Every procedural
+cloth gets a fabric weave, wrinkles and a soft light gradient. Images are float32 (H, W, 3) RGB in [0, 1].
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from perception.errors import ImageError
 __all__ = [
     "TRAIN_FAMILIES",
     "TEST_FAMILIES",
+    "WIDE_FAMILIES",
     "FAMILIES",
     "procedural",
     "smooth_noise",
@@ -28,7 +29,8 @@ __all__ = [
 
 TRAIN_FAMILIES = ("plain", "checks", "stripes", "wood")
 TEST_FAMILIES = ("plaid", "floral", "noise")
-FAMILIES = TRAIN_FAMILIES + TEST_FAMILIES
+WIDE_FAMILIES = ("pinstripe",)  # thin lines, one way, irregularly spaced: cloth that looks like rope in a window
+FAMILIES = TRAIN_FAMILIES + WIDE_FAMILIES + TEST_FAMILIES
 _PHOTO_EXT = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp"}
 
 
@@ -89,6 +91,14 @@ def procedural(rng: np.random.Generator, family: str, size: tuple[int, int]) -> 
         pw = rng.uniform(70, 160)
         seam = np.abs(((v / pw) % 1) - 0.5) > 0.49
         img[seam] *= 0.55
+    elif family == "pinstripe":
+        img = np.broadcast_to(c1, (h, w, 3)).copy()
+        lo = float(u.min())
+        pos = lo + np.cumsum(rng.uniform(15, 120, size=int((u.max() - lo) / 15) + 2))
+        lw, alpha = rng.uniform(1.5, 10.0), rng.uniform(0.4, 1.0)
+        near = np.abs(u[..., None] - pos[None, None, :]).min(-1)
+        m = (alpha * np.clip(lw / 2 + 0.5 - near, 0, 1)).astype(np.float32)[..., None]
+        img = img * (1 - m) + c2 * m
     elif family == "plaid":
         img = np.broadcast_to(c1, (h, w, 3)).copy()
         for _ in range(int(rng.integers(2, 4))):

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from perception.errors import PerceptionError
+from perception.synth.generate import SPLITS
 
 __all__ = ["register", "run", "parse_crossings"]
 
@@ -32,7 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--ropes", type=int, choices=(1, 2), default=1, help="1: one rope in view; 2: two ropes")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--backgrounds", default=None, help="folder of background photos (replaces the cloths)")
-    p.add_argument("--split", choices=("train", "test"), default="train")
+    p.add_argument(
+        "--split", choices=SPLITS, default="train", help="train, train-wide (plus pinstripes and trays) or test"
+    )
     p.add_argument("--crossings", default="0-8", help="N or LOW-HIGH, within 0-8")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (same files)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -1,4 +1,5 @@
-"""Objects on the table seen from above: bottles and boxes for training, cans, mugs and books held out.
+"""Objects on the table seen from above: bottles and boxes for training (the ``"train-wide"`` split adds slatted
+trays), cans, mugs and books held out.
 
 Each object is drawn as an RGB layer with a coverage mask; it is placed where it covers no crossing and
 no rope end (a keep-out mask), so the ground truth stays true. It may cover plain rope, and the caller
@@ -13,9 +14,10 @@ import math
 import cv2
 import numpy as np
 
-__all__ = ["TRAIN_DISTRACTORS", "TEST_DISTRACTORS", "draw_object", "place_objects"]
+__all__ = ["TRAIN_DISTRACTORS", "WIDE_DISTRACTORS", "TEST_DISTRACTORS", "draw_object", "place_objects"]
 
 TRAIN_DISTRACTORS = ("bottle", "box")
+WIDE_DISTRACTORS = ("tray",)  # a box with dark slats across it
 TEST_DISTRACTORS = ("can", "mug", "book")
 
 
@@ -44,15 +46,15 @@ def draw_object(rng: np.random.Generator, kind: str) -> tuple[np.ndarray, np.nda
         cap = _rgb(rng)
         rgb[:, c + neck_l + 5 : c + neck_l + 21] = cap * shade[..., None]
         height = 3.0
-    elif kind in ("box", "book"):
+    elif kind in ("box", "book", "tray"):
         bw, bh = rng.uniform(60, 150), rng.uniform(40, 110)
         s = int(math.hypot(bw, bh) + 10)
         cov = np.zeros((s, s), np.float32)
         c = s / 2
-        r = 4 if kind == "box" else 1
+        r = 1 if kind == "book" else 4
         cv2.rectangle(cov, (int(c - bw / 2) + r, int(c - bh / 2)), (int(c + bw / 2) - r, int(c + bh / 2)), 1.0, -1)
         cv2.rectangle(cov, (int(c - bw / 2), int(c - bh / 2) + r), (int(c + bw / 2), int(c + bh / 2) - r), 1.0, -1)
-        base = _rgb(rng) if kind == "box" else _rgb(rng, (0.0, 0.3), (0.75, 0.98))
+        base = _rgb(rng, (0.0, 0.3), (0.75, 0.98)) if kind == "book" else _rgb(rng)
         yy, xx = np.mgrid[0:s, 0:s].astype(np.float32)
         rgb = base * (0.9 + 0.15 * (xx - yy) / s)[..., None]
         edge = cv2.erode(cov, np.ones((5, 5), np.uint8))
@@ -63,6 +65,12 @@ def draw_object(rng: np.random.Generator, kind: str) -> tuple[np.ndarray, np.nda
             cv2.rectangle(canvas, (int(c - bw / 4), int(c - bh / 4)), (int(c + bw / 4), int(c + bh / 4)), col, -1)
             cv2.putText(canvas, "ABC", (int(c - bw / 5), int(c + 5)), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (20, 20, 20), 1)
             height = 4.0
+        elif kind == "tray":  # slats: dark bars across the whole object, a few px wide
+            col = tuple(int(v) for v in _rgb(rng, (0.0, 0.6), (0.1, 0.5)) * 255)
+            gap, bar = rng.uniform(6, 20), int(rng.integers(1, 5))
+            for ty in np.arange(c - bh / 2 + gap / 2, c + bh / 2 - 2, gap):
+                cv2.line(canvas, (int(c - bw / 2) + 2, int(ty)), (int(c + bw / 2) - 2, int(ty)), col, bar, cv2.LINE_AA)
+            height = 3.0
         else:
             for ty in range(int(c - bh / 2) + 8, int(c + bh / 2) - 6, 7):
                 cv2.line(canvas, (int(c - bw / 2) + 8, ty), (int(c + bw / 2) - 8, ty), (70, 70, 80), 1, cv2.LINE_AA)

@@ -36,9 +36,10 @@ from perception.synth.truth import (
     yolo_lines,
 )
 
-__all__ = ["SynthScene", "generate_scene", "write_dataset", "KINDS", "FORMAT_VERSION", "SUBDIRS"]
+__all__ = ["SynthScene", "generate_scene", "write_dataset", "KINDS", "SPLITS", "FORMAT_VERSION", "SUBDIRS"]
 
 KINDS = ("one", "two-out", "two-in")
+SPLITS = ("train", "train-wide", "test")
 FORMAT_VERSION = "untangle.synth/1"
 SUBDIRS = ("images", "gradient", "overlap", "masks", "ends", "labels", "scenes")
 
@@ -84,13 +85,14 @@ def generate_scene(
 ) -> SynthScene:
     """One scene of ``kind`` ("one", "two-out", "two-in") with a crossing count drawn from ``crossings``.
 
-    ``split`` picks the background families and distractor kinds ("train" or "test", disjoint);
+    ``split`` picks the background families and distractor kinds: "train", "train-wide" (the training ones
+    plus pinstriped cloth and slatted trays) or "test" (disjoint from both);
     ``backgrounds`` (a folder of photos, or a list of their paths) replaces the procedural cloths.
     """
     if kind not in KINDS:
         raise PerceptionError(f"unknown scene kind {kind!r}: expected one of {', '.join(KINDS)}")
-    if split not in ("train", "test"):
-        raise PerceptionError(f"split must be 'train' or 'test', got {split!r}")
+    if split not in SPLITS:
+        raise PerceptionError(f"split must be one of {', '.join(SPLITS)}, got {split!r}")
     lo, hi = _crossing_range(crossings)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     photos = bgs.load_photos(backgrounds) if isinstance(backgrounds, (str, Path)) else backgrounds
@@ -147,10 +149,14 @@ def generate_scene(
         bg, family = bgs.photo_background(rng, photos, size)
         family = f"photo:{family}"
     else:
-        fams = bgs.TRAIN_FAMILIES if split == "train" else bgs.TEST_FAMILIES
+        fams = {"train": bgs.TRAIN_FAMILIES, "train-wide": bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES}.get(
+            split, bgs.TEST_FAMILIES
+        )
         family = fams[int(rng.integers(len(fams)))]
         bg = bgs.procedural(rng, family, size)
-    kinds_pool = dis.TRAIN_DISTRACTORS if split == "train" else dis.TEST_DISTRACTORS
+    kinds_pool = {"train": dis.TRAIN_DISTRACTORS, "train-wide": dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS}.get(
+        split, dis.TEST_DISTRACTORS
+    )
     n_obj = int(rng.choice([0, 1, 1, 2, 2, 3]))
     want = [kinds_pool[int(rng.integers(len(kinds_pool)))] for _ in range(n_obj)]
     o_rgb, o_cov, o_height, placed = dis.place_objects(rng, want, keep_out.astype(bool), rope_any)
@@ -305,8 +311,8 @@ def write_dataset(
             raise PerceptionError(f"kind {k!r} does not fit ropes={ropes}")
     lo_hi = _crossing_range(crossings)
     photos = bgs.load_photos(backgrounds) if backgrounds is not None else None
-    if split not in ("train", "test"):
-        raise PerceptionError(f"split must be 'train' or 'test', got {split!r}")
+    if split not in SPLITS:
+        raise PerceptionError(f"split must be one of {', '.join(SPLITS)}, got {split!r}")
     out = Path(out)
     opts = _options(ropes, int(seed), split, backgrounds, lo_hi, kinds)
     manifest_path = out / "manifest.json"
