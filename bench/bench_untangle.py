@@ -162,12 +162,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--costs", default="arm", help="move costs: arm (robot.choice.ARM_COSTS), unit, or r1=4,r2=2")
     p.add_argument("--end-arc", type=float, default=None, help="end pull: x arc length (loop.end_target)")
     p.add_argument("--choose", choices=("geometry", "plan"), default=None, help="optimal: first move by")
-    p.add_argument("--tabu-px", type=float, default=None, help="robot.loop.TABU_PX (0: no tabu)")
     p.add_argument("--table-only", action="store_true", help="print the table of the results file and stop")
     args = p.parse_args(argv)
 
     options: dict[str, Any] = {}
-    for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose", "tabu_px"):
+    for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)
     perceptions = ["oracle"]

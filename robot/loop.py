@@ -394,8 +394,6 @@ def _execute(
 RETRIED = ("slip", "grasp_miss")
 #: ... at most this many times in a row
 MAX_MISSES = 3
-#: px: a candidate grasped this near a grasp that removed no crossing is tried after the others
-TABU_PX = 25.0
 
 
 def _let_go(world: Any) -> bool:
@@ -462,7 +460,6 @@ def run_episode(
     choose: str = "geometry",
     end_arc: float | None = None,
     recoveries: int = 2,
-    tabu_px: float = TABU_PX,
 ) -> Episode:
     """Run the loop on ``world`` until 0 crossings, a failure, or the step budget; see the module docstring.
 
@@ -476,9 +473,7 @@ def run_episode(
     :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed`` (m/s) shape every
     carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
     seed's). When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
-    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``. A move that removed no
-    crossing makes its grasp point tabu: candidates grasped within ``tabu_px`` of it go after the others
-    until a move removes a crossing (0: no tabu; the arm tends to repeat a failed pull). A slipped or missed
+    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; a slipped or missed
     grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each step writes ``step-NN.png``
     (the camera image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller
     writes the summary (see :func:`write_run`). :attr:`Episode.reason` says why it stopped and
@@ -507,9 +502,6 @@ def run_episode(
     had_out_of_view = False
     in_a_row = 0  # view recoveries since the last diagram move
     misses = 0  # grasps lost or missed in a row
-    tabu: list[tuple[float, float]] = []  # grasp points of moves that removed no crossing, since the last that did
-    last_grasp: tuple[float, float] | None = None
-    crossings_before = 0
     index = 0
     while True:
         t0 = time.perf_counter()
@@ -539,12 +531,6 @@ def run_episode(
             if budget is None:
                 budget = step_budget(max(episode.optimal_moves or 0, followed or 0) or None)
             episode.max_steps = budget
-        if last_grasp is not None:
-            if len(scene.diagram) < crossings_before:
-                tabu.clear()
-            else:
-                tabu.append(last_grasp)
-            last_grasp = None
         if predicted is not None:
             record.matched_prediction = same_diagram(predicted, scene.diagram)
             if not record.matched_prediction:
@@ -615,8 +601,7 @@ def run_episode(
         options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
         chosen, motion = None, None
         if choose == "geometry" and strategy == "optimal":
-            ranked = ranked_moves(scene, world, costs, **options)
-            for cand in sorted(ranked, key=lambda c: _near_any(c.gplan, tabu, tabu_px)):  # stable: tabu last
+            for cand in ranked_moves(scene, world, costs, **options):
                 if cand.error is not None:
                     continue
                 try:  # the first that the arm can do (the reach mask is only a good guess of it)
@@ -659,18 +644,10 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
             break
         misses = 0
-        last_grasp, crossings_before = (float(gplan.grasp[0]), float(gplan.grasp[1])), len(scene.diagram)
         _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
         index += 1
     episode.wall_s = round(time.perf_counter() - start, 2)
     return episode
-
-
-def _near_any(gplan: Any, points: Sequence[tuple[float, float]], radius: float) -> bool:
-    """Whether a grasp plan's grasp point lies within ``radius`` px of any of ``points``."""
-    if gplan is None or radius <= 0:
-        return False
-    return any(math.hypot(gplan.grasp[0] - x, gplan.grasp[1] - y) <= radius for x, y in points)
 
 
 def _has_out_of_view_end(d: Diagram) -> bool:

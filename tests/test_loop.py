@@ -14,7 +14,6 @@ from robot.loop import (
     _in_view_target,
     _landing_floor,
     _mismatch_kind,
-    _near_any,
     flip_target,
     same_diagram,
     step_budget,
@@ -52,17 +51,6 @@ def test_flip_target_mirrors_the_loop_through_its_crossing():
     mask[:, :] = True
     mask[:30] = False  # out of reach above row 30: the tip comes back toward the crossing
     assert 30 <= flip_target(scene, plan, beyond=1.0, mask=mask)[1] < 40
-
-
-def test_tabu_grasps_go_last_in_a_stable_order():
-    from types import SimpleNamespace as NS
-
-    plans = [NS(grasp=(100.0, 100.0)), None, NS(grasp=(300.0, 120.0)), NS(grasp=(110.0, 95.0))]
-    tabu = [(104.0, 100.0)]
-    assert [_near_any(g, tabu, 25.0) for g in plans] == [True, False, False, True]
-    assert not any(_near_any(g, tabu, 0.0) for g in plans)  # 0: no tabu
-    order = sorted(range(4), key=lambda k: _near_any(plans[k], tabu, 25.0))
-    assert order == [1, 2, 0, 3]  # the rest keep the ranking's order
 
 
 def test_budget_in_view_targets_and_mismatch_kinds():
