@@ -173,7 +173,9 @@ class TraceDecoder:
         used = [st != 0 for st in state]
         pieces += self._untraced(field, pieces, starts, used)
         pieces = [q for q in pieces if len(q.pts) >= 3]
-        rings = [q for q in pieces if q.head_loose and q.tail_loose and _closed(q.pts, self.end_radius)]
+        # a ring that touches no other rope (a can's rim; not a rope's loop, which meets its tails at a crossing)
+        rings = [q for q in pieces if q.head_loose and q.tail_loose and _closed(q.pts, self.end_radius)
+                 and not _touches(q.pts, [o.pts for o in pieces if o is not q], field.width_along(q.pts))]  # fmt: skip
         pieces = [q for q in pieces if not any(q is r for r in rings)]  # before they are joined to rope
         traces, dangling = self._join(pieces)
         width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
@@ -189,9 +191,10 @@ class TraceDecoder:
         # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
         drop([k for k, p in enumerate(traces) if dangling[k] and _length(p) < self.min_piece * width
               and self._both_loose(p, starts)], "short piece(s) of rope with no end in view")  # fmt: skip
-        # a rope has ends: a closed ring with none is the rim of a can, a plate, a pattern
+        # a rope has ends: a closed ring with none, touching no other rope, is the rim of a can, a plate
         closed = [k for k, p in enumerate(traces) if dangling[k] and _closed(p, self.end_radius)
-                  and self._both_loose(p, starts)]  # fmt: skip
+                  and self._both_loose(p, starts)
+                  and not _touches(p, [o for o in traces if o is not p], width)]  # fmt: skip
         if rings or closed:
             warnings.append(f"{len(rings) + len(closed)} closed ring(s) with no rope end dropped (a rope has ends)")
         drop(closed, None)
@@ -669,6 +672,15 @@ def _straightness(pts: np.ndarray) -> float:
         return 1.0
     normal = np.array([-chord[1], chord[0]]) / n
     return float(np.abs((pts - pts[0]) @ normal).max()) / max(_length(pts), 1e-9)
+
+
+def _touches(pts: np.ndarray, others: list[np.ndarray], radius: float) -> bool:
+    """Whether any of the polylines ``others`` comes within ``radius`` px of the polyline ``pts``."""
+    for o in others:
+        d = np.hypot(pts[:, None, 0] - o[None, :, 0], pts[:, None, 1] - o[None, :, 1])
+        if d.size and d.min() <= radius:
+            return True
+    return False
 
 
 def _closed(pts: np.ndarray, radius: float) -> bool:

@@ -228,7 +228,7 @@ def test_a_ring_with_no_end_is_not_rope(radius, tilt):
     """A ring is dropped; with a tilted direction map the trace spirals round it, off by a little each time,
     and is cut back where it came round (a rope passes a spot at most twice), not traced round and round."""
     p = paint([loop_rope()])
-    r = TraceDecoder()(_with_ring(_maps(p), (560.0, 70.0), radius, tilt=tilt))
+    r = TraceDecoder()(_with_ring(_maps(p), (580.0, 250.0), radius, tilt=tilt))
     assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
     assert any("closed ring" in w for w in r.warnings), r.warnings
 
@@ -263,3 +263,11 @@ def test_a_short_stub_at_the_border_is_dropped():
     assert any("short stub" in w for w in r.warnings), r.warnings
     kept = TraceDecoder(min_stub=0.0)(_with_line(_maps(p), (600, 0), (630, 60)))
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
+
+
+def test_a_ring_that_touches_rope_is_kept():
+    """A closed trace that meets other rope may be a rope's own loop (its tails traced apart): not dropped."""
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_with_ring(_maps(p), (560.0, 70.0), 30.0))  # round the rope's right-hand end
+    assert not any("closed ring" in w for w in r.warnings), r.warnings
+    assert r.scene is not None and r.scene.diagram.n_strands >= 2
