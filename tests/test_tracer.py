@@ -247,21 +247,19 @@ def _with_line(maps: RopeMaps, a: tuple[int, int], b: tuple[int, int], width: in
     return RopeMaps(rope, direction, maps.overlap, maps.ends)
 
 
-def test_a_straight_line_across_the_view_is_the_cloth_not_rope():
+@pytest.mark.parametrize(
+    "a, b, warning, off",
+    [
+        ((0, 300), (639, 290), "dead straight line", {"max_straight": 0.0}),  # border to border: a plaid line
+        ((600, 0), (630, 60), "short stub", {"min_stub": 0.0}),  # a box's edge at the top right
+    ],
+)
+def test_a_straight_line_or_a_border_stub_is_not_rope(a, b, warning, off):
     p = paint([loop_rope()])
-    r = TraceDecoder()(_with_line(_maps(p), (0, 300), (639, 290)))  # border to border, below the rope
+    r = TraceDecoder()(_with_line(_maps(p), a, b))
     assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
-    assert any("dead straight line" in w for w in r.warnings), r.warnings
-    kept = TraceDecoder(max_straight=0.0)(_with_line(_maps(p), (0, 300), (639, 290)))
-    assert kept.scene is not None and kept.scene.diagram.n_strands == 2
-
-
-def test_a_short_stub_at_the_border_is_dropped():
-    p = paint([loop_rope()])
-    r = TraceDecoder()(_with_line(_maps(p), (600, 0), (630, 60)))  # a box's edge at the top right
-    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
-    assert any("short stub" in w for w in r.warnings), r.warnings
-    kept = TraceDecoder(min_stub=0.0)(_with_line(_maps(p), (600, 0), (630, 60)))
+    assert any(warning in w for w in r.warnings), r.warnings
+    kept = TraceDecoder(**off)(_with_line(_maps(p), a, b))  # with the rule off it is a second rope
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
 
 
