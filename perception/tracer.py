@@ -14,6 +14,9 @@ followed through the image (docs/tracing.md has the details and the limits):
    traced before, and a trace that got lost is replaced by one from the rope's other end that reaches it.
 3. *Rope no trace reached* (an end the end map missed, a stretch between two objects) is traced both ways
    from its middle; then loose ends that face each other across a gap (rope under an object) are joined.
+   What is not rope is dropped, with a warning: specks, closed rings touching no other rope (a can's rim),
+   short stubs at the border, dead straight lines with no rope end (a plaid's lines). No trace passes one
+   spot a third time (a rope crosses a place at most twice).
 4. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` of the
    direction map with the trace's own direction (1 on the upper passage); :meth:`Scene.from_polylines`
    finds the crossings of the traced polylines and takes the higher passage as over. A second pass decides
