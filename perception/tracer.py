@@ -193,10 +193,10 @@ class TraceDecoder:
 
         # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
         drop([k for k, p in enumerate(traces) if dangling[k] and _length(p) < self.min_piece * width
-              and self._both_loose(p, starts)], "short piece(s) of rope with no end in view")  # fmt: skip
+              and not self._at_start(p, starts)], "short piece(s) of rope with no end in view")  # fmt: skip
         # a rope has ends: a closed ring with none, touching no other rope, is the rim of a can, a plate
         closed = [k for k, p in enumerate(traces) if dangling[k] and _closed(p, self.end_radius)
-                  and self._both_loose(p, starts)
+                  and not self._at_start(p, starts)
                   and not _touches(p, [o for o in traces if o is not p], width)]  # fmt: skip
         if rings or closed:
             warnings.append(f"{len(rings) + len(closed)} closed ring(s) with no rope end dropped (a rope has ends)")
@@ -206,7 +206,7 @@ class TraceDecoder:
              "short stub(s) at the image border")  # fmt: skip
         # a dead straight line with no rope end in view is the cloth's pattern (plaid, stripes), not rope
         lines = [k for k, p in enumerate(traces) if _length(p) > 10 * width and _straightness(p) < self.max_straight
-                 and not self._at_end(p, starts)]  # fmt: skip
+                 and not self._at_start(p, starts, ("end",))]  # fmt: skip
         drop(lines, "dead straight line(s) with no rope end (the cloth's pattern)")
         if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
             prob = np.asarray(maps.rope, dtype=float)
@@ -492,16 +492,9 @@ class TraceDecoder:
             joined = _Piece(np.vstack([qa.pts, qb.pts]), qa.head_loose, qb.tail_loose)
             pieces = [q for k, q in enumerate(pieces) if k not in (a, b)] + [joined]
 
-    def _both_loose(self, pts: np.ndarray, starts: list[Start]) -> bool:
-        """Whether neither end of a traced polyline is at a start (a rope end or the border)."""
-        for p in (pts[0], pts[-1]):
-            if any(math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius for s in starts):
-                return False
-        return True
-
-    def _at_end(self, pts: np.ndarray, starts: list[Start]) -> bool:
-        """Whether either end of a traced polyline is at a rope end (not the border)."""
-        return any(s.kind == "end" and math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius
+    def _at_start(self, pts: np.ndarray, starts: list[Start], kinds: tuple[str, ...] = ("end", "border")) -> bool:
+        """Whether either end of a traced polyline is at a start of one of ``kinds``."""
+        return any(s.kind in kinds and math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius
                    for s in starts for p in (pts[0], pts[-1]))  # fmt: skip
 
     def _nearest(self, starts: list[Start], p: np.ndarray, origin: np.ndarray, used: list[bool], border: bool = False

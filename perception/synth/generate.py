@@ -40,6 +40,11 @@ __all__ = ["SynthScene", "generate_scene", "write_dataset", "KINDS", "SPLITS", "
 
 KINDS = ("one", "two-out", "two-in")
 SPLITS = ("train", "train-wide", "test")
+_POOLS = {  # split: (background families, distractor kinds)
+    "train": (bgs.TRAIN_FAMILIES, dis.TRAIN_DISTRACTORS),
+    "train-wide": (bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES, dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS),
+    "test": (bgs.TEST_FAMILIES, dis.TEST_DISTRACTORS),
+}
 FORMAT_VERSION = "untangle.synth/1"
 SUBDIRS = ("images", "gradient", "overlap", "masks", "ends", "labels", "scenes")
 
@@ -149,14 +154,10 @@ def generate_scene(
         bg, family = bgs.photo_background(rng, photos, size)
         family = f"photo:{family}"
     else:
-        fams = {"train": bgs.TRAIN_FAMILIES, "train-wide": bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES}.get(
-            split, bgs.TEST_FAMILIES
-        )
+        fams = _POOLS[split][0]
         family = fams[int(rng.integers(len(fams)))]
         bg = bgs.procedural(rng, family, size)
-    kinds_pool = {"train": dis.TRAIN_DISTRACTORS, "train-wide": dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS}.get(
-        split, dis.TEST_DISTRACTORS
-    )
+    kinds_pool = _POOLS[split][1]
     n_obj = int(rng.choice([0, 1, 1, 2, 2, 3]))
     want = [kinds_pool[int(rng.integers(len(kinds_pool)))] for _ in range(n_obj)]
     o_rgb, o_cov, o_height, placed = dis.place_objects(rng, want, keep_out.astype(bool), rope_any)
