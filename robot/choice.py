@@ -28,7 +28,16 @@ from moves.abstract import AbstractMove
 from moves.costs import Costs
 from perception.scene import Scene
 from robot.errors import RobotError
-from robot.grasp import GraspPlan, TablePlan, grasp_yaw, plan_grasp, table_points
+from robot.grasp import (
+    GraspPlan,
+    GraspRule,
+    TablePlan,
+    grasp_yaw,
+    path_crossings,
+    plan_grasp,
+    plan_tip_carry,
+    table_points,
+)
 
 __all__ = [
     "Candidate",
@@ -36,7 +45,10 @@ __all__ = [
     "grasp_for",
     "first_moves",
     "ranked_moves",
+    "pull_crossings",
     "view_recovery",
+    "view_recoveries",
+    "reach_recoveries",
     "RECOVERY_PULL_PX",
     "ARM_COSTS",
     "parse_costs",
@@ -49,10 +61,23 @@ ARM_COSTS = "r1=4,r2=2.5"
 RECOVERY_PULL_PX = 120.0
 #: where along the rope (px from the border) a view recovery grasps it, tried in this order
 RECOVERY_GRASP_PX = (40.0, 70.0, 100.0)
+#: a reach recovery grasps rope at least this far (px) inside the reach mask, ...
+REACH_INSET_PX = 20.0
+#: ... at points this far apart along the rope (px)
+REACH_SPACING_PX = 30.0
 #: how much a px of pull lost to the view or reach limits counts against a move, against a px of rope moved
 SHORTFALL_WEIGHT = 2.0
-#: end pulls whose pull the limits shorten try directions this far (degrees) either side of the seed's
+#: end pulls try directions this far (degrees) either side of the seed's, when its pull line crosses rope or
+#: the limits shorten it
 END_TURNS_DEG = (20.0, 40.0, 60.0)
+#: end pulls of an end that passes over at its crossing carry the tip over it where they can
+#: (:func:`robot.grasp.plan_tip_carry`) instead of the seed's ring pull
+TIP_CARRIES = True
+#: how much a strand crossed by an end pull's path counts against the pull, in px of rope moved: the end is
+#: drawn along the pull and laid over the strands it crosses, and each is a new crossing
+CROSSED_PX = 100.0
+#: ... and each degree the pull is turned from the seed's direction, in px
+TURN_PX_PER_DEG = 0.5
 #: diagrams with more crossings than this are not ranked (the plan's own first move is taken): a cheapest
 #: plan per candidate costs too much there, and so many crossings usually mean a misread frame
 RANK_MAX_CROSSINGS = 12
@@ -65,7 +90,8 @@ class Candidate:
     """A first move with its grasp: ``plan_cost`` is the move's cost plus the cheapest plan after it;
     ``in_reach`` whether the grasp and target are where the arm reaches them; ``kept`` the fraction of the
     planned pull left after the view and reach limits; ``drag_px`` the rope the move moves (lower is easier);
-    ``error`` why no grasp could be planned (then ``gplan`` and ``table`` are None)."""
+    ``error`` why no grasp could be planned (then ``gplan`` and ``table`` are None); ``crossed`` the strands
+    an end pull's path crosses (:func:`pull_crossings`)."""
 
     move: AbstractMove
     plan_cost: float
@@ -75,6 +101,7 @@ class Candidate:
     kept: float = 0.0
     drag_px: float = math.inf
     error: str | None = None
+    crossed: int = 0
 
     def sort_key(self) -> tuple[float, ...]:
         """Cheapest plan first, then a plannable grasp, in reach, then the least :attr:`effort`."""
@@ -83,16 +110,17 @@ class Candidate:
     @property
     def effort(self) -> float:
         """The rope moved (px) plus twice the pull the view and reach limits cut off (a short pull often
-        leaves the crossing in place)."""
+        leaves the crossing in place) plus :data:`CROSSED_PX` per strand an end pull lays its end over."""
         if self.gplan is None:
             return math.inf
         planned = self.gplan.pull_px / self.kept if self.kept > 1e-9 else math.inf
-        return self.drag_px + SHORTFALL_WEIGHT * (planned - self.gplan.pull_px)
+        return self.drag_px + SHORTFALL_WEIGHT * (planned - self.gplan.pull_px) + CROSSED_PX * self.crossed
 
 
 @dataclass(frozen=True)
 class Drag:
-    """A carry that is not a diagram move (a view recovery): grasp and target in pixels and on the table."""
+    """A carry that is not a diagram move (a view or reach recovery, ``rule``): grasp and target in pixels and
+    on the table."""
 
     strand: int
     grasp: tuple[float, float]
@@ -101,11 +129,13 @@ class Drag:
     target_xy: tuple[float, float]
     yaw: float
     rotation: None = None
+    rule: str = "view-recovery"
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (the step record's ``grasp``)."""
+        purpose = "back into view" if self.rule == "view-recovery" else "back into the arm's reach"
         return {
-            "rule": "view-recovery",
+            "rule": self.rule,
             "grasp_px": [round(float(v), 1) for v in self.grasp],
             "target_px": [round(float(v), 1) for v in self.target],
             "grasp_xy": [round(float(v), 4) for v in self.grasp_xy],
@@ -114,7 +144,7 @@ class Drag:
             "rotation_deg": None,
             "warnings": [],
             "summary": (
-                f"draw rope {self.strand + 1} back into view: grasp at ({self.grasp[0]:.0f}, {self.grasp[1]:.0f}), "
+                f"draw rope {self.strand + 1} {purpose}: grasp at ({self.grasp[0]:.0f}, {self.grasp[1]:.0f}), "
                 f"take it to ({self.target[0]:.0f}, {self.target[1]:.0f})"
             ),
         }
@@ -139,25 +169,29 @@ def grasp_for(
     flip_beyond: float | None = None,
     end_arc: float | None = None,
 ) -> tuple[GraspPlan, TablePlan, float]:
-    """The grasp the loop executes for a knotcore ``move`` on ``scene``: the seed's construction
-    (:func:`robot.grasp.plan_grasp`), then for R1 the flip target, for an end pull the arc-length pull
-    (``end_arc``, None keeps the seed's), the target kept in view and shortened until the arm reaches it.
+    """The grasp the loop executes for a knotcore ``move`` on ``scene``: for an end pull whose end passes over,
+    the tip carry where it applies (:data:`TIP_CARRIES`), else the seed's construction
+    (:func:`robot.grasp.plan_grasp`); then for R1 the flip target, for the seed's end pull the arc-length pull
+    (``end_arc``, None keeps the seed's) turned clear of other rope and the view border
+    (:func:`_clearest_end_pull`); the target kept in view and shortened until the arm reaches it.
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or
     ValueError when no grasp can be planned."""
     from robot import loop
 
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
-    gplan = plan_grasp(scene, move)
+    tip = plan_tip_carry(scene, move, margin=loop.VIEW_MARGIN_PX) if TIP_CARRIES else None
+    gplan = tip or plan_grasp(scene, move)
     planned = gplan.pull_px
     if r1 == "flip" and gplan.rotation is not None:
         beyond = loop.FLIP_BEYOND if flip_beyond is None else flip_beyond
         gplan = replace(gplan, target=loop.flip_target(scene, gplan, beyond=beyond, mask=mask))
         planned = gplan.pull_px
-    if end_arc is not None and move.kind is MoveKind.END and move.end is not None:
+    seed_end = tip is None and move.kind is MoveKind.END and move.end is not None
+    if end_arc is not None and seed_end:
         gplan = replace(gplan, target=loop.end_target(scene, gplan, move.end[1], factor=end_arc))
         planned = gplan.pull_px
-    if move.kind is MoveKind.END:
-        gplan = _roomiest_end_pull(gplan, world)
+    if seed_end:
+        gplan = _clearest_end_pull(scene, gplan, world, move.end[1])
     gplan = loop._in_view_target(gplan, world.camera)
     table = gplan.to_table(world.camera)
     target, kept = loop.reachable_target(world, table.grasp_xy, table.target_xy, height=lift + diameter / 2)
@@ -170,10 +204,22 @@ def grasp_for(
     return gplan, table, float(min(total, 1.0))
 
 
-def _roomiest_end_pull(gplan: GraspPlan, world: Any) -> GraspPlan:
-    """An end pull turned by up to :data:`END_TURNS_DEG` about its grasp point when the view limit would
-    shorten it: pulling the grasp point in any direction away from the crossing draws the end back through
-    it, and a pull cut short by the border does not. The least turn that keeps the most pull wins."""
+def pull_crossings(scene: Scene, gplan: GraspPlan, side: str) -> int:
+    """How many times an end pull's path, grasp point to target, crosses rope: the rope it will lay the drawn
+    end over. The grasped rope from its end (``side``: "head" or "tail") to two widths past the grasp point
+    is not counted: that is the rope the pull draws along."""
+    rope = scene.ropes[gplan.strand]
+    past = 2.0 * rope.width
+    arc = (0.0, gplan.arc_length + past) if side == "head" else (gplan.arc_length - past, rope.length)
+    return path_crossings(scene, gplan.grasp, gplan.target, [(gplan.strand, *arc)])
+
+
+def _clearest_end_pull(scene: Scene, gplan: GraspPlan, world: Any, side: str) -> GraspPlan:
+    """An end pull turned by up to :data:`END_TURNS_DEG` about its grasp point when that lays the drawn end
+    over fewer strands (:func:`pull_crossings`, :data:`CROSSED_PX` each) or keeps more of the pull in view
+    (:data:`SHORTFALL_WEIGHT` per px lost), at :data:`TURN_PX_PER_DEG` a degree: pulling the grasp point in
+    any direction away from the crossing draws the end back through it, but a pull across the rest of the
+    tangle lays the end on it, and one cut short by the border leaves the crossing in place."""
     from robot import loop
 
     g = np.array(gplan.grasp, dtype=float)
@@ -181,19 +227,22 @@ def _roomiest_end_pull(gplan: GraspPlan, world: Any) -> GraspPlan:
     full = float(np.hypot(*d))
     if full < 1e-9:
         return gplan
-    best, best_kept = gplan, loop._in_view_target(gplan, world.camera).pull_px
+
+    def cost(cand: GraspPlan, turn: float) -> tuple[float, GraspPlan]:
+        kept = loop._in_view_target(cand, world.camera)
+        lost = full - kept.pull_px
+        return CROSSED_PX * pull_crossings(scene, kept, side) + SHORTFALL_WEIGHT * lost + TURN_PX_PER_DEG * turn, cand
+
+    best_cost, best = cost(gplan, 0.0)
     for turn in END_TURNS_DEG:
-        if best_kept >= full - 0.5:
-            break
         for sign in (1.0, -1.0):
             a = math.radians(sign * turn)
             rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
             t = g + rot @ d
-            cand = replace(gplan, target=(float(t[0]), float(t[1])))
-            kept = loop._in_view_target(cand, world.camera).pull_px
-            if kept > best_kept + 0.5:
-                note = f"the pull turned {sign * turn:+.0f} deg to keep it in view"
-                best, best_kept = replace(cand, warnings=(*gplan.warnings, note)), kept
+            c, cand = cost(replace(gplan, target=(float(t[0]), float(t[1]))), turn)
+            if c < best_cost - 1e-6:
+                note = f"the pull turned {sign * turn:+.0f} deg to cross less rope and keep it in view"
+                best_cost, best = c, replace(cand, warnings=(*gplan.warnings, note))
     return best
 
 
@@ -250,26 +299,32 @@ def ranked_moves(
             continue
         points = np.array([gplan.grasp, gplan.target])
         reach = bool(np.all(in_reach(mask, points))) if mask is not None else True
-        drag = gplan.pull_px
+        drag, crossed = gplan.pull_px, 0
         rope = scene.ropes[gplan.strand]
         if move.kind is MoveKind.END and move.end is not None:
             drag += gplan.arc_length if move.end[1] == "head" else rope.length - gplan.arc_length
+            if gplan.rule is not GraspRule.TIP_CARRY:  # a tip carry's path crosses nothing by construction
+                crossed = pull_crossings(scene, gplan, move.end[1])
         elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
             drag += 2 * math.pi * gplan.construction.circle[2]
-        out.append(Candidate(step, cost, gplan, table, reach, kept, float(drag)))
+        out.append(Candidate(step, cost, gplan, table, reach, kept, float(drag), crossed=crossed))
     return sorted(out, key=Candidate.sort_key)
 
 
 def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> Drag | None:
-    """A carry that draws a rope whose end has left the view back in: grasp the strand just inside the
-    border where it leaves (the first of :data:`RECOVERY_GRASP_PX` in reach), and take it
-    :data:`RECOVERY_PULL_PX` toward the middle of the view (kept in view and in reach). None when no strand
-    has an end out of view, or no grasp point is in reach."""
-    from robot import loop
+    """The first of :func:`view_recoveries`, or None when there is none."""
+    options = view_recoveries(scene, world, mask=mask, lift=lift)
+    return options[0] if options else None
+
+
+def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> list[Drag]:
+    """Carries that draw a rope whose end has left the view back in: grasp the strand just inside the border
+    where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach, in that order) and take it
+    :data:`RECOVERY_PULL_PX` toward the middle of the view (kept in view and in reach); the loop takes the
+    first the arm can do. Empty when no strand has an end out of view, or no grasp point is in reach."""
     from robot.sim.reach import in_reach
 
-    w, h = scene.image_size
-    centre = np.array([(w - 1) / 2, (h - 1) / 2])
+    out = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
             continue
@@ -281,22 +336,61 @@ def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: fl
                 if along >= rope.length:
                     break
                 s = along if side == "head" else rope.length - along
-                g = rope.point_at(s)
-                if mask is not None and not in_reach(mask, g[None])[0]:
+                if mask is not None and not in_reach(mask, rope.point_at(s)[None])[0]:
                     continue
-                u = centre - g
-                u = u / max(float(np.hypot(*u)), 1e-9)
-                probe = _Probe(g, g + RECOVERY_PULL_PX * u)
-                kept_view = loop._in_view_target(probe, world.camera)
-                pose = table_points(world.camera, (float(g[0]), float(g[1])), kept_view.target, grasp_yaw(scene, k, s))
-                grasp_xy, target_xy, yaw, _ = pose
-                diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
-                target_xy, _ = loop.reachable_target(world, grasp_xy, target_xy, height=lift + diameter / 2)
-                target_px = world.camera.pixel_from_table(np.array([*target_xy, 0.0]))
-                return Drag(
-                    k, (float(g[0]), float(g[1])), (float(target_px[0]), float(target_px[1])), grasp_xy, target_xy, yaw
-                )
-    return None
+                out.append(_drag(scene, world, k, s, _middle(scene) - rope.point_at(s), lift))
+    return out
+
+
+def reach_recoveries(
+    scene: Scene, world: Any, *, mask: np.ndarray, lift: float, strand: int, near: tuple[float, float], count: int = 4
+) -> list[Drag]:
+    """Carries that bring rope the arm cannot reach back into reach: grasp rope ``strand`` at the points of it
+    nearest ``near`` (the grasp the loop wanted, px) that lie :data:`REACH_INSET_PX` inside the reach mask,
+    at least :data:`REACH_SPACING_PX` apart along the rope, and take each :data:`RECOVERY_PULL_PX` the way from
+    ``near`` to the middle of the view (kept in view and in reach), nearest first; the loop takes the first the
+    arm can do. Empty when no point of the rope lies that far in reach."""
+    import cv2
+
+    inner = cv2.erode(mask.astype(np.uint8), np.ones((2 * int(REACH_INSET_PX) + 1,) * 2, np.uint8)).astype(bool)
+    rope = scene.ropes[strand]
+    ss = np.arange(0.0, rope.length, 2.0)
+    pts = np.array([rope.point_at(float(s)) for s in ss])
+    ij = np.round(pts).astype(int)
+    h, w = inner.shape
+    ok = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)
+    ok[ok] = inner[ij[ok, 1], ij[ok, 0]]
+    order = np.argsort(np.hypot(*(pts - np.asarray(near, dtype=float)).T))
+    chosen: list[float] = []
+    for i in order:
+        if not ok[i] or any(abs(ss[i] - c) < REACH_SPACING_PX for c in chosen):
+            continue
+        chosen.append(float(ss[i]))
+        if len(chosen) == count:
+            break
+    away = _middle(scene) - np.asarray(near, dtype=float)
+    return [replace(_drag(scene, world, strand, s, away, lift), rule="reach-recovery") for s in chosen]
+
+
+def _middle(scene: Scene) -> np.ndarray:
+    w, h = scene.image_size
+    return np.array([(w - 1) / 2, (h - 1) / 2])
+
+
+def _drag(scene: Scene, world: Any, strand: int, s: float, direction: np.ndarray, lift: float) -> Drag:
+    """Grasp rope ``strand`` at arc length ``s`` and take it :data:`RECOVERY_PULL_PX` in ``direction`` (px),
+    the target kept in view and shortened until the arm reaches it."""
+    from robot import loop
+
+    g = scene.ropes[strand].point_at(s)
+    u = np.asarray(direction, dtype=float) / max(float(np.hypot(*direction)), 1e-9)
+    grasp = (float(g[0]), float(g[1]))
+    kept_view = loop._in_view_target(_Probe(grasp, tuple(g + RECOVERY_PULL_PX * u)), world.camera)
+    grasp_xy, target_xy, yaw, _ = table_points(world.camera, grasp, kept_view.target, grasp_yaw(scene, strand, s))
+    diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
+    target_xy, _ = loop.reachable_target(world, grasp_xy, target_xy, height=lift + diameter / 2)
+    px = world.camera.pixel_from_table(np.array([*target_xy, 0.0]))
+    return Drag(strand, grasp, (float(px[0]), float(px[1])), grasp_xy, target_xy, yaw)
 
 
 @dataclass(frozen=True)

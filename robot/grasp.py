@@ -20,6 +20,10 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
   least-squares circle through the loop's polyline points.
 - (c) R3, ``r3-mirror`` (not in the seed): grasp the middle of the triangle edge that is over at both its
   crossings and take it to the mirror image of the grasp point through the opposite crossing.
+- (d) END, ``tip-carry`` (not in the seed; :func:`plan_tip_carry`): an end that passes *over* at its first
+  crossing is lifted by its tip and carried over the strand it lies on, to where the end segment lies taut
+  beyond that strand: nothing has to slide under anything, and only the end segment moves. Where the
+  carry would cross other rope or land on it, or the end passes under, the seed's ring pull is used.
 - ``polyline-fallback``: where the seed's construction fails (the ring meets the rope in other than four
   places, the chosen point is not on the move's segment, no line hit, a degenerate circle), the grasp is
   placed on the move's segment from the scene's polylines, and a warning says why.
@@ -52,9 +56,10 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from knotcore.layout import find_intersections
 from knotcore.primitives import MoveKind, Segment, Turn, Which
 from perception.encoding import rope_pixels
-from perception.scene import Scene, sign_from_tangents
+from perception.scene import Scene, arc_lengths, sign_from_tangents
 from robot.errors import RobotError
 
 if TYPE_CHECKING:
@@ -75,6 +80,8 @@ __all__ = [
     "GraspPlan",
     "TablePlan",
     "plan_grasp",
+    "plan_tip_carry",
+    "path_crossings",
     "grasp_yaw",
     "table_points",
     "rope_mask",
@@ -94,6 +101,16 @@ R1_ANGLE_DEG = 180.0
 """(a): half a turn about the vertical at the grasp point adds the crossing that cancels the loop's."""
 IMAGE_MARGIN_PX = 5.0
 """Targets are kept at least this far inside the image border."""
+TIP_GRASP_PX = 10.0
+"""``tip-carry``: the hand takes the rope this far (px, along it) from its end."""
+TIP_BEYOND_PX = 20.0
+"""``tip-carry``: the tip lands this far (px) beyond the end segment's length from the crossing."""
+TIP_MAX_PX = 200.0
+"""``tip-carry``: end segments longer than this (px, end to crossing) are pulled the seed's way: a long
+segment carried by its tip sweeps across too much of the table."""
+TIP_TURNS_DEG = (30.0, 45.0, 60.0, 15.0, 75.0)
+"""``tip-carry``: the carry's direction from the crossing, this far (degrees, either side) from the rope's
+own way on past the crossing (which the rest of the rope takes), in this order of preference."""
 
 Point = tuple[float, float]
 
@@ -110,6 +127,7 @@ class GraspRule(enum.Enum):
     SEED_HOUGH = "seed-hough"
     POLYLINE_CIRCLE = "polyline-circle"
     R3_MIRROR = "r3-mirror"
+    TIP_CARRY = "tip-carry"
     POLYLINE_FALLBACK = "polyline-fallback"
 
 
@@ -419,6 +437,108 @@ def _plan_end(scene: Scene, move: _MoveLike, mask: np.ndarray) -> GraspPlan:
             unclipped_target=unclipped,
         ),
     )
+
+
+def path_crossings(
+    scene: Scene, p: Sequence[float], q: Sequence[float], skip: Sequence[tuple[int, float, float]] = ()
+) -> int:
+    """How many times the straight path from ``p`` to ``q`` (px) crosses the scene's ropes, not counting the
+    arcs in ``skip`` (strand, from, to: arc lengths in px from the head)."""
+    path = np.array([p, q], dtype=float)
+    if float(np.hypot(*(path[1] - path[0]))) < 1e-9:
+        return 0
+    lines = [path]
+    for k, rope in enumerate(scene.ropes):
+        pts = np.asarray(rope.polyline, dtype=float)[:, :2]
+        ss = arc_lengths(pts)
+        keep = np.ones(len(pts), dtype=bool)
+        for strand, lo, hi in skip:
+            if strand == k:
+                keep &= (ss < lo) | (ss > hi)
+        # the kept runs, each its own polyline (a skipped arc must not be bridged)
+        cuts = np.flatnonzero(np.diff(keep.astype(np.int8))) + 1
+        for run in np.split(np.arange(len(pts)), cuts):
+            if keep[run[0]] and len(run) >= 2:
+                lines.append(pts[run])
+    return sum(1 for a, b, _ in find_intersections(lines) if (a.strand == 0) != (b.strand == 0))
+
+
+def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGIN_PX) -> GraspPlan | None:
+    """The ``tip-carry`` end pull (module docstring), or None where it does not apply: the end passes under
+    at its crossing, the end segment is longer than :data:`TIP_MAX_PX`, or every direction tried
+    (:data:`TIP_TURNS_DEG`) carries the tip across rope other than the strand it passes over (and the end
+    segment itself), lands it within two widths of rope, or leaves the image (``margin`` px inside it)."""
+    if move.kind is not MoveKind.END or move.end is None:
+        return None
+    strand, side = move.end
+    label = move.crossings[0]
+    rope = scene.ropes[strand]
+    crossing = scene.crossings[label]
+    mine = [p for p in (crossing.over, crossing.under) if p.strand == strand]
+    if not mine:
+        raise GraspError(f"{move!r}: crossing {label} is not on rope {strand + 1}")
+    own = min(mine, key=lambda p: p.arc_length if side == "head" else rope.length - p.arc_length)
+    if own is not crossing.over:
+        return None
+    other = crossing.under
+    length = own.arc_length if side == "head" else rope.length - own.arc_length
+    if length > TIP_MAX_PX or length <= TIP_GRASP_PX:
+        return None
+    c = np.array(crossing.centre, dtype=float)
+    t = np.array(own.tangent, dtype=float) * (1.0 if side == "head" else -1.0)  # on past the crossing
+    n = np.array(other.tangent, dtype=float)
+    n = np.array([-n[1], n[0]])  # across the strand passed over
+    beyond = float(np.sign(t @ n)) or 1.0
+    s_tip = TIP_GRASP_PX if side == "head" else rope.length - TIP_GRASP_PX
+    tip = rope.point_at(s_tip)
+    w = rope.width
+    end_arc = (0.0, own.arc_length + 2 * w) if side == "head" else (own.arc_length - 2 * w, rope.length)
+    across = max(3 * w, length)  # the tip passes over the strand within about its segment's length of the crossing
+    skip = [(strand, *end_arc), (other.strand, other.arc_length - across, other.arc_length + across)]
+    (width, height) = scene.image_size
+    reach = length + TIP_BEYOND_PX
+    for turn in TIP_TURNS_DEG:
+        for sign in (1.0, -1.0):
+            a = math.radians(sign * turn)
+            u = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ t
+            if beyond * float(u @ n) < 0.35:  # not well beyond the strand passed over
+                continue
+            target = c + reach * u
+            if not (margin <= target[0] <= width - 1 - margin and margin <= target[1] <= height - 1 - margin):
+                continue
+            if path_crossings(scene, tip, target, skip) > 0 or _near_rope(scene, target, 2 * w, skip[:1]):
+                continue
+            return GraspPlan(
+                kind=MoveKind.END,
+                crossings=tuple(move.crossings),
+                grasp=_pt(tip),
+                target=_pt(target),
+                lift_m=LIFT_M,
+                yaw=grasp_yaw(scene, strand, s_tip),
+                strand=strand,
+                arc_length=s_tip,
+                segment=Segment(strand, 0 if side == "head" else len(scene.diagram.strands[strand].passages)),
+                rule=GraspRule.TIP_CARRY,
+                construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
+            )
+    return None
+
+
+def _near_rope(scene: Scene, point: np.ndarray, radius: float, skip: Sequence[tuple[int, float, float]]) -> bool:
+    """Whether any rope, less the arcs in ``skip`` (as :func:`path_crossings`), passes within ``radius`` px of
+    ``point`` (the rope sampled every 2 px)."""
+    for k, rope in enumerate(scene.ropes):
+        ss = np.arange(0.0, rope.length, 2.0)
+        ok = np.ones(len(ss), dtype=bool)
+        for strand, lo, hi in skip:
+            if strand == k:
+                ok &= (ss < lo) | (ss > hi)
+        if not ok.any():
+            continue
+        pts = np.array([rope.point_at(float(v)) for v in ss[ok]])
+        if float(np.min(np.hypot(*(pts - point).T))) < radius:
+            return True
+    return False
 
 
 def _ring_hits(mask: np.ndarray, centre: np.ndarray, radius: float, width: float) -> list[Point]:

@@ -473,14 +473,16 @@ def run_episode(
     :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed`` (m/s) shape every
     carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
     seed's). When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
-    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; a slipped or missed
+    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; when the grasps of all
+    the cheapest first moves are out of the arm's reach, up to ``recoveries`` carries in a row bring that rope
+    back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); a slipped or missed
     grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each step writes ``step-NN.png``
     (the camera image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller
     writes the summary (see :func:`write_run`). :attr:`Episode.reason` says why it stopped and
     :attr:`Episode.stop` names the kind.
     """
     import moves
-    from robot.choice import grasp_for, ranked_moves, view_recovery
+    from robot.choice import grasp_for, ranked_moves, reach_recoveries, view_recoveries
     from robot.grasp_draw import draw_grasp
     from robot.sim.render import render
 
@@ -501,8 +503,34 @@ def run_episode(
     budget = max_steps
     had_out_of_view = False
     in_a_row = 0  # view recoveries since the last diagram move
+    reaches = 0  # reach recoveries since the last diagram move
     misses = 0  # grasps lost or missed in a row
     index = 0
+
+    def recover(
+        kind: str, note: str, drag: Any, motion: Any, record: StepRecord, frame: Any, scene: Scene, t0: float
+    ) -> bool:
+        """Carry out a recovery carry (not a diagram move, so no prediction) and record it; True when the
+        episode must stop (a failure that is not retried)."""
+        nonlocal misses
+        record.move = {"kind": kind, "crossings": [], "note": note}
+        record.grasp = drag.to_json()
+        picture = _draw_drag(frame.rgb, drag)
+        try:
+            _execute(world, "R2", drag, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion)
+            world.settle(4.0)
+        except RobotError as e:
+            record.error = f"execution failed: {e}"
+            episode.failures.append(f"step {record.index}: {record.error}")
+            failure = _failure_kind(e)
+            if not (failure in RETRIED and misses < MAX_MISSES and _let_go(world)):
+                episode.reason, episode.stop = record.error, failure
+                _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+                return True
+            misses += 1  # the hand lost the rope or missed it: look again
+        _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+        return False
+
     while True:
         t0 = time.perf_counter()
         world.park(seconds=0.5)
@@ -552,30 +580,17 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         if out_of_view and not had_out_of_view:
-            drag = view_recovery(scene, world, mask=mask, lift=lift) if in_a_row < recoveries else None
+            options = view_recoveries(scene, world, mask=mask, lift=lift) if in_a_row < recoveries else []
+            drag, motion = _first_doable(world, options, diameter, lift)
             if drag is None or index >= budget:
                 episode.reason, episode.stop = "a rope was dragged partly out of the camera's view", "left_view"
                 episode.failures.append(f"step {index}: {episode.reason}: {code}")
                 _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
                 break
-            record.move = {"kind": "VIEW", "crossings": [], "note": "draw the rope back into the camera's view"}
-            record.grasp = drag.to_json()
             predicted = None
             in_a_row += 1
-            picture = _draw_drag(frame.rgb, drag)
-            try:
-                _execute(world, "R2", drag, diameter, r1=r1, lift=lift, carry_speed=carry_speed)
-                world.settle(4.0)
-            except RobotError as e:
-                record.error = f"execution failed: {e}"
-                episode.failures.append(f"step {index}: {record.error}")
-                kind = _failure_kind(e)
-                if not (kind in RETRIED and misses < MAX_MISSES and _let_go(world)):
-                    episode.reason, episode.stop = record.error, kind
-                    _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
-                    break
-                misses += 1  # the hand lost the rope or missed it: look again
-            _finish_record(record, t0, on_step, out_dir, frame, picture, None, scene)
+            if recover("VIEW", "draw the rope back into the camera's view", drag, motion, record, frame, scene, t0):
+                break
             index += 1
             continue
         in_a_row = 0
@@ -599,17 +614,32 @@ def run_episode(
             break
         step = plan.steps[0]
         options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
-        chosen, motion = None, None
+        chosen, motion, wanted = None, None, None
         if choose == "geometry" and strategy == "optimal":
             for cand in ranked_moves(scene, world, costs, **options):
                 if cand.error is not None:
                     continue
+                wanted = wanted or cand
                 try:  # the first that the arm can do (the reach mask is only a good guess of it)
                     motion = _motion(world, cand.move.kind, cand.table, diameter, r1=r1, lift=lift)
                 except (UnreachableError, JointLimitError):
                     continue
                 chosen, step = cand, cand.move
                 break
+        if chosen is None and wanted is not None and wanted.gplan is not None and reaches < recoveries:
+            # every grasp is out of the arm's reach: bring the rope of the best one back into reach first
+            strand, near = wanted.gplan.strand, wanted.gplan.grasp
+            options = reach_recoveries(scene, world, mask=mask, lift=lift, strand=strand, near=near)
+            drag, motion = _first_doable(world, options, diameter, lift)
+            if drag is not None:
+                predicted = None
+                reaches += 1
+                note = "bring the rope back into the arm's reach"
+                if recover("REACH", note, drag, motion, record, frame, scene, t0):
+                    break
+                index += 1
+                continue
+        reaches = 0
         record.move = step.to_json()
         record.predicted = format_code(step.result, "gauss")
         predicted = step.result
@@ -648,6 +678,17 @@ def run_episode(
         index += 1
     episode.wall_s = round(time.perf_counter() - start, 2)
     return episode
+
+
+def _first_doable(world: Any, options: Sequence[Any], rope_diameter: float, lift: float) -> tuple[Any, Any]:
+    """The first recovery carry in ``options`` the arm has a joint path for, with that path (see
+    :func:`_motion`); (None, None) when it has none (the reach mask is only a good guess of it)."""
+    for option in options:
+        try:
+            return option, _motion(world, "R2", option, rope_diameter, lift=lift)
+        except (UnreachableError, JointLimitError):
+            continue
+    return None, None
 
 
 def _has_out_of_view_end(d: Diagram) -> bool:

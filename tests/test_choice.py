@@ -11,7 +11,7 @@ import moves
 from knotcore.notation import parse
 from knotcore.primitives import MoveKind, find_moves
 from perception.scene import Scene
-from robot.choice import Candidate, _roomiest_end_pull, first_moves
+from robot.choice import Candidate, _clearest_end_pull, first_moves, pull_crossings
 from robot.grasp import plan_grasp
 from robot.loop import VIEW_MARGIN_PX, _in_view_target, end_target
 
@@ -67,15 +67,39 @@ def test_an_end_pull_cut_by_the_border_is_turned_to_keep_more_of_it():
     camera = SimpleNamespace(width=640, height=320)
     world = SimpleNamespace(camera=camera)
     straight = _in_view_target(gplan, camera).pull_px
-    turned = _roomiest_end_pull(gplan, world)
+    turned = _clearest_end_pull(scene, gplan, world, "head")
     assert _in_view_target(turned, camera).pull_px > straight + 20
     assert turned.pull_px == pytest.approx(gplan.pull_px)  # the same pull, in another direction
     away = np.subtract(turned.target, turned.grasp) @ np.subtract(gplan.grasp, scene.crossings[1].centre)
     assert away > 0  # still away from the crossing
     assert any("turned" in w for w in turned.warnings)
     inside, _ = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
-    kept = _roomiest_end_pull(plan_grasp(inside, [m for m in find_moves(inside.diagram, ["END"])][0]), world)
+    pull = [m for m in find_moves(inside.diagram, ["END"]) if m.end == (0, "head")][0]
+    kept = _clearest_end_pull(inside, plan_grasp(inside, pull), world, "head")
     assert not any("turned" in w for w in kept.warnings)  # nothing to gain: left as the seed planned it
+
+
+def test_an_end_pull_across_another_strand_is_turned_clear_of_it():
+    # rope 1 runs right from its head under rope 2 (x = 300) and under rope 3 (x = 420, y 100-220): the seed's
+    # pull from the grasp (336, 160) runs along rope 1 to (499, 160), across rope 3
+    a, b, c = [[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]], [[420, 100, 1], [420, 220, 1]]
+    scene = Scene.from_polylines([np.array(v, float) for v in (a, b, c)], widths=[8.0, 8.0, 8.0])
+    pull = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
+    gplan = plan_grasp(scene, pull)
+    assert gplan.grasp == pytest.approx((336.0, 160.0)) and pull_crossings(scene, gplan, "head") == 1
+    world = SimpleNamespace(camera=SimpleNamespace(width=640, height=320))
+    turned = _clearest_end_pull(scene, gplan, world, "head")
+    assert pull_crossings(scene, turned, "head") == 0
+    d = np.subtract(turned.target, turned.grasp)
+    assert math.degrees(abs(math.atan2(d[1], d[0]))) == pytest.approx(40.0)  # the least turn that clears rope 3
+    assert turned.pull_px == pytest.approx(gplan.pull_px)
+    assert any("cross less rope" in w for w in turned.warnings)
+    # the tail's pull (grasp (384, 160), left along rope 1) crosses rope 2; rope 1 itself is not counted
+    tail = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "tail")][0]
+    assert pull_crossings(scene, plan_grasp(scene, tail), "tail") == 1
+    alone = Scene.from_polylines([np.array(v, float) for v in (a, b)], widths=[8.0, 8.0])
+    head = [m for m in find_moves(alone.diagram, ["END"]) if m.end == (0, "head")][0]
+    assert pull_crossings(alone, plan_grasp(alone, head), "head") == 0
 
 
 def test_end_target_pulls_by_the_arc_length_of_a_curled_end():
@@ -122,6 +146,39 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
         world.add_rope(inside, RopeSpec(length=0.39))
         world.settle(0.5)
         assert view_recovery(scene_from_world(world), world, mask=None, lift=0.1) is None  # all in view
+
+
+def test_rope_out_of_the_arms_reach_is_grasped_where_it_reaches_and_drawn_toward_the_middle():
+    from robot.choice import REACH_INSET_PX, REACH_SPACING_PX, reach_recoveries
+    from robot.loop import scene_from_world
+    from robot.sim.reach import in_reach, reach_mask
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    with World(seed=1) as world:
+        # along x at y = 0, from 0.31 m (nearer the base than the arm reaches, 0.39 m) to 0.55 m
+        x = np.linspace(0.31, 0.55, 30)
+        world.add_rope(np.column_stack([x, np.zeros(30), np.full(30, 0.006)]), RopeSpec(length=0.24))
+        world.settle(0.5)
+        scene = scene_from_world(world)
+        mask = reach_mask(world.camera, tool=world.tool, heights=(0.006, 0.106))
+        near = tuple(world.camera.pixel_from_table(np.array([0.32, 0.0, 0.0]))[:2])
+        assert not in_reach(mask, np.array([near]))[0]
+        drags = reach_recoveries(scene, world, mask=mask, lift=0.1, strand=0, near=near)
+        assert 1 <= len(drags) <= 4
+        grasps = np.array([d.grasp for d in drags])
+        assert in_reach(mask, grasps).all()
+        assert np.all(np.diff(np.hypot(*(grasps - near).T)) > 0)  # nearest the wanted grasp first
+        assert np.all(np.hypot(*np.diff(grasps, axis=0).T) >= REACH_SPACING_PX - 2.0)
+        assert min(np.hypot(*(p - np.array(near))) for p in grasps) > REACH_INSET_PX
+        w, h = scene.image_size
+        away = np.array([(w - 1) / 2, (h - 1) / 2]) - near  # from the wanted grasp toward the middle of the view
+        for d in drags:
+            pull = np.subtract(d.target, d.grasp)
+            assert pull @ away / np.linalg.norm(away) > 0.9 * np.linalg.norm(pull) > 50
+        assert drags[0].to_json()["rule"] == "reach-recovery" and "reach" in drags[0].to_json()["summary"]
+        nowhere = np.zeros_like(mask)
+        assert reach_recoveries(scene, world, mask=nowhere, lift=0.1, strand=0, near=near) == []
 
 
 def test_costs_from_text():

@@ -348,3 +348,44 @@ def test_pictures_mark_the_grasp(tmp_path):
     assert tuple(pic[gy, gx]) != (185, 185, 185)
     path = save_grasp_picture(tmp_path / "r2.png", scene, plan, scale=1)
     assert cv2.imread(str(path)).shape == (320, 640, 3)
+
+
+# -- the tip carry (not in the seed) ---------------------------------------------------------------------
+
+
+def _head_pull(lines, widths=8.0):
+    scene = Scene.from_polylines([np.array(v, float) for v in lines], widths=[widths] * len(lines))
+    return scene, [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
+
+
+def test_an_end_passing_over_is_carried_by_its_tip_over_the_strand_to_lie_taut_beyond_it():
+    from robot.grasp import TIP_BEYOND_PX, TIP_GRASP_PX, path_crossings, plan_tip_carry
+
+    # rope 1 from its head at (200, 160) over rope 2 (x = 300) and on to the right
+    scene, pull = _head_pull([[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]]])
+    plan = plan_tip_carry(scene, pull)
+    assert plan is not None and plan.rule is GraspRule.TIP_CARRY and plan.kind is MoveKind.END
+    assert plan.grasp == pytest.approx((200 + TIP_GRASP_PX, 160.0)) and plan.arc_length == TIP_GRASP_PX
+    c = np.array(scene.crossings[1].centre)
+    reach = np.subtract(plan.target, c)
+    assert np.hypot(*reach) == pytest.approx(100 + TIP_BEYOND_PX)  # the end segment's length, and a little
+    assert math.degrees(abs(math.atan2(reach[1], reach[0]))) == pytest.approx(30.0)  # beside the rope's own way
+    assert plan.target[0] > 300  # beyond the strand it passed over
+    assert path_crossings(scene, plan.grasp, plan.target, [(0, 0.0, 1e9)]) == 1  # rope 1 aside: over rope 2 once
+    assert plan.segment.edge == 0 and plan.to_json()["rule"] == "tip-carry"
+
+
+def test_no_tip_carry_under_a_strand_along_a_long_end_or_across_other_rope():
+    from robot.grasp import TIP_MAX_PX, plan_tip_carry
+
+    under, pull = _head_pull([[[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]]])
+    assert plan_tip_carry(under, pull) is None  # the end must slide under: the seed's ring pull
+    assert plan_grasp(under, pull).rule is not GraspRule.TIP_CARRY
+    start = 300 - TIP_MAX_PX - 20
+    long, pull = _head_pull([[[start, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]]])
+    assert plan_tip_carry(long, pull) is None
+    # a third rope at x = 360 across every way the tip could go beyond rope 2
+    walled, pull = _head_pull(
+        [[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]], [[360, 10, 0], [360, 310, 0]]]
+    )
+    assert plan_tip_carry(walled, pull) is None
