@@ -8,8 +8,9 @@ move did as predicted (the same diagram up to relabelling), made progress (fewer
 view), or made things worse (more crossings). One JSON line per (seed, crossings, kind) is appended to
 ``--results`` (a rerun resumes); the table is printed at the end (``--table-only`` prints it and stops).
 
-``--lift``, ``--end-arc`` and ``--set robot.grasp.RING_RADIUS_PX=60`` (any module constant) try variations; the key of a
-result holds them, so variations are kept apart in one file.
+``--lift``, ``--end-arc``, ``--choose ranked`` (the loop's own choice of the move, ``robot.choice.ranked_moves``,
+instead of the seed's first) and ``--set robot.grasp.RING_RADIUS_PX=60`` (any module constant; booleans as true or
+false) try variations; the key of a result holds them, so variations are kept apart in one file.
 """
 
 from __future__ import annotations
@@ -35,13 +36,17 @@ def _ints(text: str) -> list[int]:
     return [int(v) for v in text.split(",")]
 
 
-def run_one(seed: int, crossings: int, kind: str, lift: float, end_arc: float | None = None) -> dict[str, Any]:
-    """Make the tangle, execute the first ``kind`` move on it and report what became of it."""
+def run_one(
+    seed: int, crossings: int, kind: str, lift: float, end_arc: float | None = None, choose: str = "seed"
+) -> dict[str, Any]:
+    """Make the tangle, execute the first ``kind`` move on it (``choose``: "seed", the first in the seed's
+    order; "ranked", the loop's choice among the cheapest plans' first moves of that kind) and report what
+    became of it."""
     from knotcore.primitives import MoveKind, find_moves
     from moves._common import seed_order
     from moves.abstract import AbstractMove
     from robot import loop
-    from robot.choice import grasp_for
+    from robot.choice import grasp_for, parse_costs, ranked_moves
     from robot.errors import RobotError
     from robot.sim.reach import reach_mask
     from robot.sim.tangles import TangleError, make_tangle
@@ -55,16 +60,24 @@ def run_one(seed: int, crossings: int, kind: str, lift: float, end_arc: float | 
         except TangleError:
             return {**rec, "outcome": "no tangle"}
         scene = loop.scene_from_world(world)
-        found = find_moves(scene.diagram, [MoveKind[kind]])
-        if not found:
-            return {**rec, "outcome": "no such move"}
-        step = AbstractMove.from_move(seed_order(scene.diagram, found)[0])
         d = world.ropes[0].spec.diameter
         mask = reach_mask(world.camera, tool=world.tool, heights=(d / 2, d / 2 + lift))
+        if choose == "ranked":
+            ranked = ranked_moves(scene, world, parse_costs("arm"), mask=mask, lift=lift, end_arc=end_arc)
+            ranked = [c for c in ranked if c.error is None and c.move.kind is MoveKind[kind]]
+            if not ranked:
+                return {**rec, "outcome": "no such move"}
+            step = ranked[0].move
+        else:
+            found = find_moves(scene.diagram, [MoveKind[kind]])
+            if not found:
+                return {**rec, "outcome": "no such move"}
+            step = AbstractMove.from_move(seed_order(scene.diagram, found)[0])
         try:
             move = step.to_move(scene.diagram)
             gplan, table, _ = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc)
             rec["pull_px"] = round(gplan.pull_px, 1)
+            rec["rule"] = gplan.rule.value
             loop._execute(world, move.kind, table, d, lift=lift)
             world.settle(4.0)
             after = loop.scene_from_world(world)
@@ -106,6 +119,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--kinds", default="END,R2,R1")
     p.add_argument("--lift", type=float, default=None, help="carry height above the rope (m; default the seed's)")
     p.add_argument("--end-arc", type=float, default=None, help="end pulls: this x the arc length (loop.end_target)")
+    p.add_argument(
+        "--choose",
+        choices=("seed", "ranked"),
+        default="seed",
+        help="which move of a kind: the seed's first, or the loop's",
+    )
     p.add_argument("--set", action="append", default=[], metavar="MODULE.NAME=VALUE", help="set a module constant")
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     p.add_argument("--table-only", action="store_true")
@@ -115,13 +134,20 @@ def main(argv: list[str] | None = None) -> int:
     lift = paths.LIFT if args.lift is None else args.lift
     extra = [f"lift={args.lift}"] if args.lift is not None else []
     extra += [f"end_arc={args.end_arc}"] if args.end_arc is not None else []
+    extra += [f"choose={args.choose}"] if args.choose != "seed" else []
     variant = ",".join(sorted(args.set + extra))
     for item in args.set:
         name, _, value = item.partition("=")
         module, _, const = name.rpartition(".")
         try:
             mod = importlib.import_module(module)
-            setattr(mod, const, type(getattr(mod, const))(value))
+            old = getattr(mod, const)
+            if isinstance(old, bool):  # bool("False") is True
+                if value.lower() not in ("true", "false", "1", "0"):
+                    raise ValueError(f"{value!r} is not true or false")
+                setattr(mod, const, value.lower() in ("true", "1"))
+            else:
+                setattr(mod, const, type(old)(value))
         except (ImportError, AttributeError, ValueError) as e:
             print(f"error: --set {item}: {e}", file=sys.stderr)
             return 2
@@ -137,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
         ]
         args.results.parent.mkdir(parents=True, exist_ok=True)
         for s, c, k in tqdm(jobs, desc="moves"):
-            rec = {"variant": variant, **run_one(s, c, k, lift, args.end_arc)}
+            rec = {"variant": variant, **run_one(s, c, k, lift, args.end_arc, args.choose)}
             rows.append(rec)
             with args.results.open("a") as f:
                 f.write(json.dumps(rec) + "\n")

@@ -111,6 +111,9 @@ segment carried by its tip sweeps across too much of the table."""
 TIP_TURNS_DEG = (30.0, 45.0, 60.0, 15.0, 75.0)
 """``tip-carry``: the carry's direction from the crossing, this far (degrees, either side) from the rope's
 own way on past the crossing (which the rest of the rope takes), in this order of preference."""
+TIP_ACROSS_MIN = 0.35
+"""``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
+angle to that strand), so that the tip lands well beyond it."""
 
 Point = tuple[float, float]
 
@@ -501,7 +504,7 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
         for sign in (1.0, -1.0):
             a = math.radians(sign * turn)
             u = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ t
-            if beyond * float(u @ n) < 0.35:  # not well beyond the strand passed over
+            if beyond * float(u @ n) < TIP_ACROSS_MIN:  # not well beyond the strand passed over
                 continue
             target = c + reach * u
             if not (margin <= target[0] <= width - 1 - margin and margin <= target[1] <= height - 1 - margin):
