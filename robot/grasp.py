@@ -453,11 +453,7 @@ def path_crossings(
     lines = [path]
     for k, rope in enumerate(scene.ropes):
         pts = np.asarray(rope.polyline, dtype=float)[:, :2]
-        ss = arc_lengths(pts)
-        keep = np.ones(len(pts), dtype=bool)
-        for strand, lo, hi in skip:
-            if strand == k:
-                keep &= (ss < lo) | (ss > hi)
+        keep = _outside(arc_lengths(pts), k, skip)
         # the kept runs, each its own polyline (a skipped arc must not be bridged)
         cuts = np.flatnonzero(np.diff(keep.astype(np.int8))) + 1
         for run in np.split(np.arange(len(pts)), cuts):
@@ -527,15 +523,21 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     return None
 
 
+def _outside(ss: np.ndarray, strand: int, skip: Sequence[tuple[int, float, float]]) -> np.ndarray:
+    """Which of the arc lengths ``ss`` along rope ``strand`` lie outside every arc in ``skip`` of that rope."""
+    keep = np.ones(len(ss), dtype=bool)
+    for k, lo, hi in skip:
+        if k == strand:
+            keep &= (ss < lo) | (ss > hi)
+    return keep
+
+
 def _near_rope(scene: Scene, point: np.ndarray, radius: float, skip: Sequence[tuple[int, float, float]]) -> bool:
     """Whether any rope, less the arcs in ``skip`` (as :func:`path_crossings`), passes within ``radius`` px of
     ``point`` (the rope sampled every 2 px)."""
     for k, rope in enumerate(scene.ropes):
         ss = np.arange(0.0, rope.length, 2.0)
-        ok = np.ones(len(ss), dtype=bool)
-        for strand, lo, hi in skip:
-            if strand == k:
-                ok &= (ss < lo) | (ss > hi)
+        ok = _outside(ss, k, skip)
         if not ok.any():
             continue
         pts = np.array([rope.point_at(float(v)) for v in ss[ok]])
