@@ -36,6 +36,7 @@ from robot.grasp import (
     path_crossings,
     plan_grasp,
     plan_tip_carry,
+    samples_along,
     table_points,
 )
 
@@ -353,9 +354,7 @@ def reach_recoveries(
     import cv2
 
     inner = cv2.erode(mask.astype(np.uint8), np.ones((2 * int(REACH_INSET_PX) + 1,) * 2, np.uint8)).astype(bool)
-    rope = scene.ropes[strand]
-    ss = np.arange(0.0, rope.length, 2.0)
-    pts = np.array([rope.point_at(float(s)) for s in ss])
+    pts, ss = samples_along(scene.ropes[strand], 2.0)
     ij = np.round(pts).astype(int)
     h, w = inner.shape
     ok = (ij[:, 0] >= 0) & (ij[:, 0] < w) & (ij[:, 1] >= 0) & (ij[:, 1] < h)

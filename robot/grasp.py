@@ -82,6 +82,7 @@ __all__ = [
     "plan_grasp",
     "plan_tip_carry",
     "path_crossings",
+    "samples_along",
     "grasp_yaw",
     "table_points",
     "rope_mask",
@@ -523,6 +524,15 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     return None
 
 
+def samples_along(rope: Any, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (k, 2) every ``step`` px along a scene rope (a :class:`~perception.scene.RopeGeometry`) from its
+    head, and their arc lengths."""
+    p = np.asarray(rope.polyline, dtype=float)[:, :2]
+    cum = arc_lengths(p)
+    ss = np.arange(0.0, float(cum[-1]), step)
+    return np.column_stack([np.interp(ss, cum, p[:, 0]), np.interp(ss, cum, p[:, 1])]), ss
+
+
 def _outside(ss: np.ndarray, strand: int, skip: Sequence[tuple[int, float, float]]) -> np.ndarray:
     """Which of the arc lengths ``ss`` along rope ``strand`` lie outside every arc in ``skip`` of that rope."""
     keep = np.ones(len(ss), dtype=bool)
@@ -536,12 +546,9 @@ def _near_rope(scene: Scene, point: np.ndarray, radius: float, skip: Sequence[tu
     """Whether any rope, less the arcs in ``skip`` (as :func:`path_crossings`), passes within ``radius`` px of
     ``point`` (the rope sampled every 2 px)."""
     for k, rope in enumerate(scene.ropes):
-        ss = np.arange(0.0, rope.length, 2.0)
+        pts, ss = samples_along(rope, 2.0)
         ok = _outside(ss, k, skip)
-        if not ok.any():
-            continue
-        pts = np.array([rope.point_at(float(v)) for v in ss[ok]])
-        if float(np.min(np.hypot(*(pts - point).T))) < radius:
+        if ok.any() and float(np.min(np.hypot(*(pts[ok] - point).T))) < radius:
             return True
     return False
 
