@@ -16,7 +16,6 @@ false) try variations; the key of a result holds them, so variations are kept ap
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import sys
 import time
@@ -24,6 +23,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+import bench_settings
 from tqdm import tqdm
 
 DEFAULT_RESULTS = Path("out/bench_primitives.jsonl")
@@ -136,21 +136,11 @@ def main(argv: list[str] | None = None) -> int:
     extra += [f"end_arc={args.end_arc}"] if args.end_arc is not None else []
     extra += [f"choose={args.choose}"] if args.choose != "seed" else []
     variant = ",".join(sorted(args.set + extra))
-    for item in args.set:
-        name, _, value = item.partition("=")
-        module, _, const = name.rpartition(".")
-        try:
-            mod = importlib.import_module(module)
-            old = getattr(mod, const)
-            if isinstance(old, bool):  # bool("False") is True
-                if value.lower() not in ("true", "false", "1", "0"):
-                    raise ValueError(f"{value!r} is not true or false")
-                setattr(mod, const, value.lower() in ("true", "1"))
-            else:
-                setattr(mod, const, type(old)(value))
-        except (ImportError, AttributeError, ValueError) as e:
-            print(f"error: --set {item}: {e}", file=sys.stderr)
-            return 2
+    try:
+        bench_settings.apply(args.set)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     rows = [json.loads(line) for line in args.results.read_text().splitlines()] if args.results.exists() else []
     if not args.table_only:
         done = {(r.get("variant", ""), r["seed"], r["crossings"], r["kind"]) for r in rows}

@@ -28,6 +28,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+import bench_settings
 from tqdm import tqdm
 
 DEFAULT_RESULTS = Path("out/bench_untangle.jsonl")
@@ -45,6 +46,7 @@ def _range(text: str) -> list[int]:
 def episode_key(job: dict[str, Any]) -> str:
     """The identity of an episode in the results file."""
     opts = ",".join(f"{k}={job['options'][k]}" for k in sorted(job["options"]))
+    opts += "".join(f",set:{item}" for item in sorted(job.get("settings", [])))
     return f"{job['ropes']}r-{job['crossings']}c-{job['strategy']}-{job['perception']}-s{job['seed']}-{opts}"
 
 
@@ -54,8 +56,11 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
     from robot.sim.tangles import TangleError, make_tangle
     from robot.sim.world import World, quiet
 
+    bench_settings.apply(job.get("settings", []))  # again in a spawned worker
     rec: dict[str, Any] = {k: job[k] for k in ("ropes", "crossings", "strategy", "perception", "seed")}
     rec["options"] = dict(job["options"])
+    if job.get("settings"):
+        rec["settings"] = list(job["settings"])
     rec["key"] = episode_key(job)
     t0 = time.perf_counter()
     perceiver = OraclePerceiver() if job["perception"] == "oracle" else VisionPerceiver()
@@ -162,8 +167,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--costs", default="arm", help="move costs: arm (robot.choice.ARM_COSTS), unit, or r1=4,r2=2")
     p.add_argument("--end-arc", type=float, default=None, help="end pull: x arc length (loop.end_target)")
     p.add_argument("--choose", choices=("geometry", "plan"), default=None, help="optimal: first move by")
+    p.add_argument("--set", action="append", default=[], metavar="MODULE.NAME=VALUE", help="set a module constant")
     p.add_argument("--table-only", action="store_true", help="print the table of the results file and stop")
     args = p.parse_args(argv)
+    try:
+        bench_settings.apply(args.set)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
     options: dict[str, Any] = {}
     for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose"):
@@ -180,6 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"vision: not run, the pipeline did not load ({type(e).__name__}: {e})", file=sys.stderr)
     jobs = [
         {"ropes": ropes, "crossings": n, "strategy": s, "perception": pc, "seed": args.seed0 + i, "options": options}
+        | ({"settings": args.set} if args.set else {})
         for i in range(args.episodes)  # episode index outermost: an interrupted run covers every setting
         for ropes, ns in ((1, _range(args.one)), (2, _range(args.two)))
         for n in ns

@@ -75,8 +75,10 @@ END_TURNS_DEG = (20.0, 40.0, 60.0)
 #: (:func:`robot.grasp.plan_tip_carry`) instead of the seed's ring pull
 TIP_CARRIES = True
 #: how much a strand crossed by an end pull's path counts against the pull, in px of rope moved: the end is
-#: drawn along the pull and laid over the strands it crosses, and each is a new crossing
-CROSSED_PX = 100.0
+#: drawn along the pull and laid over the strands it crosses, and each is a new crossing. 0, the default, turns
+#: this off: turning pulls clear of rope (100 px a strand, session 6) cost episodes at 1-3 crossings and won
+#: none at 4-6 (docs/untangling.md): a pull turned off the rope's own line drags more than it draws through
+CROSSED_PX = 0.0
 #: ... and each degree the pull is turned from the seed's direction, in px
 TURN_PX_PER_DEG = 0.5
 #: diagrams with more crossings than this are not ranked (the plan's own first move is taken): a cheapest

@@ -96,6 +96,10 @@ RING_WIDTH_PX = 4.0
 """The seed's ring width for the end pull (d)."""
 PULL_FACTOR = 1.2
 """The seed's pull distance for (d): this times the distance from the grasp point to the end point."""
+END_PULL_DIRECTION = "seed"
+"""(d): which way the grasp point is pulled: "seed", from the crossing through the grasp point (the seed's);
+"crossing", along the end's own tangent at its crossing (the way it slides through); "grasp", along the
+rope's tangent at the grasp point, away from the crossing."""
 R2_CLEARANCE = 1.2
 """(b): the drag goes this times the other strand's reach along the bisector, plus both rope widths."""
 R1_ANGLE_DEG = 180.0
@@ -404,9 +408,17 @@ def _plan_end(scene: Scene, move: _MoveLike, mask: np.ndarray) -> GraspPlan:
     if g is None:
         rule = GraspRule.POLYLINE_FALLBACK
         g, s = _ring_point_on_edge(pts, ss, o, RING_RADIUS_PX, from_start=(side == "head"), warnings=warnings)
-    u = g - o
+    on = 1.0 if side == "head" else -1.0  # along the rope, away from the end
+    if END_PULL_DIRECTION == "crossing":
+        u = np.array(_end_passage(scene, strand, side, label).tangent, dtype=float) * on
+    elif END_PULL_DIRECTION == "grasp":
+        u = rope.tangent_at(s) * on
+    elif END_PULL_DIRECTION == "seed":
+        u = g - o
+    else:
+        raise ValueError(f"END_PULL_DIRECTION {END_PULL_DIRECTION!r}: expected seed, crossing or grasp")
     if float(np.hypot(*u)) < 1e-9:
-        u = rope.tangent_at(s) * (1.0 if side == "head" else -1.0)
+        u = rope.tangent_at(s) * on
     u = u / float(np.hypot(*u))
     pull = PULL_FACTOR * float(np.hypot(*(g - e)))
     room = _room(scene, g, u)
@@ -467,17 +479,15 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     """The ``tip-carry`` end pull (module docstring), or None where it does not apply: the end passes under
     at its crossing, the end segment is longer than :data:`TIP_MAX_PX`, or every direction tried
     (:data:`TIP_TURNS_DEG`) carries the tip across rope other than the strand it passes over (and the end
-    segment itself), lands it within two widths of rope, or leaves the image (``margin`` px inside it)."""
+    segment itself), across that strand other than once near the crossing, lands it within two widths of
+    rope, or leaves the image (``margin`` px inside it)."""
     if move.kind is not MoveKind.END or move.end is None:
         return None
     strand, side = move.end
     label = move.crossings[0]
     rope = scene.ropes[strand]
     crossing = scene.crossings[label]
-    mine = [p for p in (crossing.over, crossing.under) if p.strand == strand]
-    if not mine:
-        raise GraspError(f"{move!r}: crossing {label} is not on rope {strand + 1}")
-    own = min(mine, key=lambda p: p.arc_length if side == "head" else rope.length - p.arc_length)
+    own = _end_passage(scene, strand, side, label)
     if own is not crossing.over:
         return None
     other = crossing.under
@@ -506,7 +516,11 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
             target = c + reach * u
             if not (margin <= target[0] <= width - 1 - margin and margin <= target[1] <= height - 1 - margin):
                 continue
-            if path_crossings(scene, tip, target, skip) > 0 or _near_rope(scene, target, 2 * w, skip[:1]):
+            # over the strand below once, near the crossing, and over nothing else (not around the strand, not
+            # in and out of a loop it makes)
+            if path_crossings(scene, tip, target, skip[:1]) != 1 or path_crossings(scene, tip, target, skip) > 0:
+                continue
+            if _near_rope(scene, target, 2 * w, skip[:1]):
                 continue
             return GraspPlan(
                 kind=MoveKind.END,
@@ -522,6 +536,16 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
                 construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
             )
     return None
+
+
+def _end_passage(scene: Scene, strand: int, side: str, label: int) -> Any:
+    """Rope ``strand``'s passage through crossing ``label`` nearest its end ``side`` ("head" or "tail")."""
+    rope = scene.ropes[strand]
+    crossing = scene.crossings[label]
+    mine = [p for p in (crossing.over, crossing.under) if p.strand == strand]
+    if not mine:
+        raise GraspError(f"crossing {label} is not on rope {strand + 1}")
+    return min(mine, key=lambda p: p.arc_length if side == "head" else rope.length - p.arc_length)
 
 
 def samples_along(rope: Any, step: float) -> tuple[np.ndarray, np.ndarray]:

@@ -11,6 +11,7 @@ import moves
 from knotcore.notation import parse
 from knotcore.primitives import MoveKind, find_moves
 from perception.scene import Scene
+from robot import choice
 from robot.choice import Candidate, _clearest_end_pull, first_moves, pull_crossings
 from robot.grasp import plan_grasp
 from robot.loop import VIEW_MARGIN_PX, _in_view_target, end_target
@@ -79,7 +80,7 @@ def test_an_end_pull_cut_by_the_border_is_turned_to_keep_more_of_it():
     assert not any("turned" in w for w in kept.warnings)  # nothing to gain: left as the seed planned it
 
 
-def test_an_end_pull_across_another_strand_is_turned_clear_of_it():
+def test_an_end_pull_across_another_strand_is_turned_clear_of_it_when_asked(monkeypatch):
     # rope 1 runs right from its head under rope 2 (x = 300) and under rope 3 (x = 420, y 100-220): the seed's
     # pull from the grasp (336, 160) runs along rope 1 to (499, 160), across rope 3
     a, b, c = [[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]], [[420, 100, 1], [420, 220, 1]]
@@ -88,6 +89,8 @@ def test_an_end_pull_across_another_strand_is_turned_clear_of_it():
     gplan = plan_grasp(scene, pull)
     assert gplan.grasp == pytest.approx((336.0, 160.0)) and pull_crossings(scene, gplan, "head") == 1
     world = SimpleNamespace(camera=SimpleNamespace(width=640, height=320))
+    assert _clearest_end_pull(scene, gplan, world, "head") == gplan  # by default crossings do not turn a pull
+    monkeypatch.setattr(choice, "CROSSED_PX", 100.0)
     turned = _clearest_end_pull(scene, gplan, world, "head")
     assert pull_crossings(scene, turned, "head") == 0
     d = np.subtract(turned.target, turned.grasp)

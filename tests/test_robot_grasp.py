@@ -389,3 +389,16 @@ def test_no_tip_carry_under_a_strand_along_a_long_end_or_across_other_rope():
         [[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]], [[360, 10, 0], [360, 310, 0]]]
     )
     assert plan_tip_carry(walled, pull) is None
+
+
+def test_no_tip_carry_around_or_in_and_out_of_the_strand_passed_over():
+    from robot.grasp import path_crossings, plan_tip_carry
+
+    # rope 2 passes under rope 1's end at x = 300 and turns right below it into a U that walls off the way on:
+    # the one direction that misses the U's far side clips its corner, in and out (in session 6 such a carry
+    # went in and out of a loop of the strand and dragged the whole rope along)
+    corner = [[[160, 160, 1], [330, 160, 1], [340, 120, 1], [340, 80, 1]]]
+    corner += [[[300, 40, 0], [300, 200, 0], [380, 200, 0], [380, 40, 0], [340, 20, 0]]]
+    scene, pull = _head_pull(corner)
+    assert plan_tip_carry(scene, pull) is None
+    assert path_crossings(scene, (170, 160), (438, 240), [(0, 0.0, 160.0)]) == 2  # that carry: in, out
