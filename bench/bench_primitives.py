@@ -75,9 +75,14 @@ def run_one(
             step = AbstractMove.from_move(seed_order(scene.diagram, found)[0])
         try:
             move = step.to_move(scene.diagram)
-            gplan, table, _ = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc)
+            gplan, table, kept = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc)
             rec["pull_px"] = round(gplan.pull_px, 1)
+            rec["kept"] = round(kept, 3)  # the fraction of the planned pull the view and reach limits left
             rec["rule"] = gplan.rule.value
+            if move.kind is MoveKind.END and move.end is not None:  # the rope from the grasp to the end
+                rope = scene.ropes[gplan.strand]
+                s = gplan.arc_length
+                rec["end_arc_px"] = round(s if move.end[1] == "head" else rope.length - s, 1)
             loop._execute(world, move.kind, table, d, lift=lift)
             world.settle(4.0)
             after = loop.scene_from_world(world)

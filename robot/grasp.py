@@ -96,10 +96,6 @@ RING_WIDTH_PX = 4.0
 """The seed's ring width for the end pull (d)."""
 PULL_FACTOR = 1.2
 """The seed's pull distance for (d): this times the distance from the grasp point to the end point."""
-END_PULL_DIRECTION = "seed"
-"""(d): which way the grasp point is pulled: "seed", from the crossing through the grasp point (the seed's);
-"crossing", along the end's own tangent at its crossing (the way it slides through); "grasp", along the
-rope's tangent at the grasp point, away from the crossing."""
 R2_CLEARANCE = 1.2
 """(b): the drag goes this times the other strand's reach along the bisector, plus both rope widths."""
 R1_ANGLE_DEG = 180.0
@@ -408,17 +404,9 @@ def _plan_end(scene: Scene, move: _MoveLike, mask: np.ndarray) -> GraspPlan:
     if g is None:
         rule = GraspRule.POLYLINE_FALLBACK
         g, s = _ring_point_on_edge(pts, ss, o, RING_RADIUS_PX, from_start=(side == "head"), warnings=warnings)
-    on = 1.0 if side == "head" else -1.0  # along the rope, away from the end
-    if END_PULL_DIRECTION == "crossing":
-        u = np.array(_end_passage(scene, strand, side, label).tangent, dtype=float) * on
-    elif END_PULL_DIRECTION == "grasp":
-        u = rope.tangent_at(s) * on
-    elif END_PULL_DIRECTION == "seed":
-        u = g - o
-    else:
-        raise ValueError(f"END_PULL_DIRECTION {END_PULL_DIRECTION!r}: expected seed, crossing or grasp")
+    u = g - o
     if float(np.hypot(*u)) < 1e-9:
-        u = rope.tangent_at(s) * on
+        u = rope.tangent_at(s) * (1.0 if side == "head" else -1.0)
     u = u / float(np.hypot(*u))
     pull = PULL_FACTOR * float(np.hypot(*(g - e)))
     room = _room(scene, g, u)
