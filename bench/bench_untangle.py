@@ -83,6 +83,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         final=ep.final_code,
         mismatches=ep.mismatches,
         mismatch_kinds=[s.mismatch for s in ep.steps if s.mismatch],
+        crossings_seen=[_crossings(s.observed) for s in ep.steps],  # after each move: the episode's course
         move_kinds=[s.move["kind"] for s in ep.steps if s.move is not None and s.error is None],
         mismatch_after=[
             ep.steps[i - 1].move["kind"]
@@ -92,6 +93,16 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         wall_s=round(time.perf_counter() - t0, 2),
     )
     return rec
+
+
+def _crossings(code: str) -> int | None:
+    """The crossing count of an observed diagram's code (None if it does not parse)."""
+    from knotcore.notation import parse
+
+    try:
+        return len(parse(code))
+    except ValueError:
+        return None
 
 
 def load(path: Path) -> list[dict[str, Any]]:

@@ -1,0 +1,47 @@
+"""The loop benchmark (bench/bench_untangle.py): its results' identity, its table, and --set."""
+
+from __future__ import annotations
+
+import pytest
+from bench_module import load_bench
+
+
+@pytest.fixture(scope="module")
+def bench():
+    return load_bench("bench_untangle")
+
+
+def _job():
+    return {"ropes": 1, "crossings": 3, "strategy": "optimal", "perception": "oracle", "seed": 1000, "options": {}}
+
+
+def test_settings_are_part_of_an_episodes_identity(bench):
+    plain = _job()
+    lower = {**_job(), "settings": ["robot.loop.LIFT=0.1"]}
+    assert bench.episode_key(plain) == "1r-3c-optimal-oracle-s1000-"
+    assert bench.episode_key(lower) == "1r-3c-optimal-oracle-s1000-,set:robot.loop.LIFT=0.1"
+
+
+def test_crossings_are_counted_from_the_observed_codes(bench):
+    assert [bench._crossings(c) for c in ("-", "O1+ U1+ U2- O2-", "U1+ ... | ... O1+ ...")] == [0, 2, 1]
+    assert bench._crossings("O1+ U7") is None  # not a diagram: counted as unknown, not as a crash
+
+
+def test_the_table_counts_success_over_the_tangles_made(bench):
+    recs = [
+        {"ropes": 1, "crossings": 3, "strategy": "optimal", "perception": "oracle", "stop": "success", "success": True,
+         "moves": 4, "optimal": 2, "mismatches": 2, "wall_s": 30.0},
+        {"ropes": 1, "crossings": 3, "strategy": "optimal", "perception": "oracle", "stop": "budget", "success": False,
+         "moves": 12, "optimal": 2, "mismatches": 9, "wall_s": 90.0},
+        {"ropes": 1, "crossings": 3, "strategy": "optimal", "perception": "oracle", "stop": "tangle", "success": False,
+         "wall_s": 1.0},
+    ]  # fmt: skip
+    (row,) = bench.table(recs).splitlines()[2:]
+    assert row.startswith("| 1 | 3 | optimal | oracle | 3 | 1/2 (50%) | 4.00 | 2.00 | 5.50 | budget 1, tangle 1 |")
+
+
+def test_a_bad_setting_is_refused_with_its_name(bench, capsys):
+    assert bench.main(["--set", "robot.loop.NO_SUCH=1", "--table-only"]) == 2
+    assert "robot.loop.NO_SUCH=1" in capsys.readouterr().err
+    assert bench.main(["--set", "robot.loop.LIFT", "--table-only"]) == 2
+    assert "expected MODULE.NAME=VALUE" in capsys.readouterr().err
