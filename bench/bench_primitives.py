@@ -122,7 +122,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", default="2000-2009")
     p.add_argument("--crossings", default="2,3")
     p.add_argument("--kinds", default="END,R2,R1")
-    p.add_argument("--lift", type=float, default=None, help="carry height above the rope (m; default the seed's)")
+    p.add_argument(
+        "--lift", type=float, default=None, help="carry height above the rope (m; default the loop's, robot.loop.LIFT)"
+    )
     p.add_argument("--end-arc", type=float, default=None, help="end pulls: this x the arc length (loop.end_target)")
     p.add_argument(
         "--choose",
@@ -134,9 +136,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     p.add_argument("--table-only", action="store_true")
     args = p.parse_args(argv)
-    from robot import paths
+    from robot import loop
 
-    lift = paths.LIFT if args.lift is None else args.lift
+    lift = loop.LIFT if args.lift is None else args.lift
     extra = [f"lift={args.lift}"] if args.lift is not None else []
     extra += [f"end_arc={args.end_arc}"] if args.end_arc is not None else []
     extra += [f"choose={args.choose}"] if args.choose != "seed" else []

@@ -249,6 +249,7 @@ def _grasp_json(plan: Any, table: Any) -> dict[str, Any]:
         "target_px": [round(float(v), 1) for v in plan.target],
         "grasp_xy": [round(float(v), 4) for v in table.grasp_xy],
         "target_xy": [round(float(v), 4) for v in table.target_xy],
+        "lift_m": table.lift_m,
         "yaw_deg": round(math.degrees(table.yaw), 1),
         "rotation_deg": None if table.rotation is None else round(math.degrees(table.rotation), 1),
         "warnings": list(plan.warnings),
@@ -262,6 +263,11 @@ FLIP_BEYOND = 0.6
 FLIP_MIN_PX = 50.0
 #: targets are kept this far (px) inside the image border, so that a carried rope stays in view
 VIEW_MARGIN_PX = 50.0
+#: how high (m above the rope) the hand carries what it grasps. The seed lifts 100 mm (``paths.LIFT``); lifted
+#: that high, the rope hanging from the hand on both sides is carried along and laid down over the strands
+#: under its way. Single end pulls on 3-6 crossing tangles (docs/untangling.md, session 7): at 30 mm 31 of 40
+#: removed crossings and 1 added them, at 100 mm 27 and 7
+LIFT = 0.03
 
 
 def flip_target(
@@ -325,9 +331,7 @@ def reachable_target(
     return (float(t[0]), float(t[1])), 1.0
 
 
-def _motion(
-    world: Any, kind: Any, table: Any, rope_diameter: float, *, r1: str = "flip", lift: float = paths.LIFT
-) -> Any:
+def _motion(world: Any, kind: Any, table: Any, rope_diameter: float, *, r1: str = "flip", lift: float = LIFT) -> Any:
     """The Cartesian path and joint plan of one primitive from the arm's present joints (see :func:`_execute`);
     raises UnreachableError or JointLimitError when the arm cannot do it."""
     options: dict[str, Any] = {"rope_diameter": rope_diameter, "lift": lift}
@@ -349,7 +353,7 @@ def _execute(
     rope_diameter: float,
     *,
     r1: str = "flip",
-    lift: float = paths.LIFT,
+    lift: float = LIFT,
     carry_speed: float = paths.CARRY,
     motion: Any = None,
 ) -> None:
@@ -454,7 +458,7 @@ def run_episode(
     settings: dict[str, Any] | None = None,
     r1: str = "flip",
     flip_beyond: float = FLIP_BEYOND,
-    lift: float = paths.LIFT,
+    lift: float = LIFT,
     carry_speed: float = paths.CARRY,
     costs: Any = None,
     choose: str = "geometry",

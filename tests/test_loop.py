@@ -113,6 +113,9 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report["success"] is True and report["final_code"] == "-"
     assert 1 <= report["moves"] <= 3 and report["steps"][0]["move"]["kind"] in ("R1", "END")
+    from robot.loop import LIFT
+
+    assert report["steps"][0]["grasp"]["lift_m"] == LIFT  # carried at the loop's height, not the seed's 100 mm
     assert report["stop"] == "success" and report["max_steps"] == 12
     assert (tmp_path / "summary.gif").exists() and (tmp_path / "step-00.png").exists()
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
