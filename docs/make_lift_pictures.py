@@ -1,5 +1,5 @@
 """Draw the carry-height picture of docs/untangling.md: one end pull from the same settled tangle, carried at the
-seed's 100 mm and at the loop's 30 mm (``robot.loop.LIFT``), before and after.
+seed's 100 mm (the loop's default, ``robot.loop.LIFT``) and at 30 mm, before and after.
 
 Run from the repository root: ``.venv/bin/python docs/make_lift_pictures.py [SEED CROSSINGS]`` (default the
 6-crossing tangle of seed 3006, where the 100 mm carry made 9 crossings of 6 and the 30 mm one 5; writes
@@ -25,6 +25,7 @@ from robot.sim.tangles import make_tangle  # noqa: E402
 from robot.sim.world import World, quiet  # noqa: E402
 
 OUT = ROOT / "docs" / "img" / "untangling"
+LOW = 0.03  # m, the lower carry measured in docs/untangling.md
 
 
 def pull(seed: int, crossings: int, lift: float) -> tuple[np.ndarray, np.ndarray, str]:
@@ -54,11 +55,11 @@ def main(argv: list[str]) -> None:
     seed, crossings = (int(argv[0]), int(argv[1])) if len(argv) >= 2 else (3006, 6)
     choice.TIP_CARRIES = False  # the seed's ring pull, as in the single-pull table
     before, high, high_text = pull(seed, crossings, 0.100)
-    _, low, low_text = pull(seed, crossings, loop.LIFT)
+    _, low, low_text = pull(seed, crossings, LOW)
     panels = [
         _caption(before, "the planned end pull"),
         _caption(high, f"carried 100 mm up (the seed's): {high_text}"),
-        _caption(low, f"carried {1000 * loop.LIFT:.0f} mm up: {low_text}"),
+        _caption(low, f"carried {1000 * LOW:.0f} mm up: {low_text}"),
     ]
     OUT.mkdir(parents=True, exist_ok=True)
     path = OUT / f"lift-{seed}-{crossings}.png"

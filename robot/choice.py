@@ -183,7 +183,7 @@ def grasp_for(
 
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
     tip = plan_tip_carry(scene, move, margin=loop.VIEW_MARGIN_PX) if TIP_CARRIES else None
-    gplan = replace(tip or plan_grasp(scene, move), lift_m=lift)  # carried at the loop's height, not the seed's
+    gplan = replace(tip or plan_grasp(scene, move), lift_m=lift)  # the height the loop carries it at
     planned = gplan.pull_px
     if r1 == "flip" and gplan.rotation is not None:
         beyond = loop.FLIP_BEYOND if flip_beyond is None else flip_beyond

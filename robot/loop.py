@@ -263,11 +263,12 @@ FLIP_BEYOND = 0.6
 FLIP_MIN_PX = 50.0
 #: targets are kept this far (px) inside the image border, so that a carried rope stays in view
 VIEW_MARGIN_PX = 50.0
-#: how high (m above the rope) the hand carries what it grasps. The seed lifts 100 mm (``paths.LIFT``); lifted
-#: that high, the rope hanging from the hand on both sides is carried along and laid down over the strands
-#: under its way. Single end pulls on 3-6 crossing tangles (docs/untangling.md, session 7): at 30 mm 31 of 40
-#: removed crossings and 1 added them, at 100 mm 27 and 7
-LIFT = 0.03
+#: how high (m above the rope) the hand carries what it grasps: the seed's 100 mm (``paths.LIFT``). Lower carries
+#: lay less of the rope hanging from the hand over other strands: single end pulls on 3-6 crossing tangles
+#: carried at 30 mm removed crossings 31 times in 40 and added them once, at 100 mm 27 and 7 (docs/untangling.md,
+#: session 7), but whole episodes came out the same (16 of 18 at 1-3 crossings, 7 of 18 at 4-6) and the
+#: default scene of ``make demo`` was not untangled at 30 mm (2 moves at 100 mm)
+LIFT = paths.LIFT
 
 
 def flip_target(
@@ -331,10 +332,12 @@ def reachable_target(
     return (float(t[0]), float(t[1])), 1.0
 
 
-def _motion(world: Any, kind: Any, table: Any, rope_diameter: float, *, r1: str = "flip", lift: float = LIFT) -> Any:
+def _motion(
+    world: Any, kind: Any, table: Any, rope_diameter: float, *, r1: str = "flip", lift: float | None = None
+) -> Any:
     """The Cartesian path and joint plan of one primitive from the arm's present joints (see :func:`_execute`);
-    raises UnreachableError or JointLimitError when the arm cannot do it."""
-    options: dict[str, Any] = {"rope_diameter": rope_diameter, "lift": lift}
+    raises UnreachableError or JointLimitError when the arm cannot do it. ``lift`` None is :data:`LIFT`."""
+    options: dict[str, Any] = {"rope_diameter": rope_diameter, "lift": LIFT if lift is None else lift}
     target = None
     if r1 == "flip" and table.rotation is not None:
         kind, target = "R2", table.target_xy  # the same carry as a bigon's: grasp, lift, move, lower, release
@@ -353,7 +356,7 @@ def _execute(
     rope_diameter: float,
     *,
     r1: str = "flip",
-    lift: float = LIFT,
+    lift: float | None = None,
     carry_speed: float = paths.CARRY,
     motion: Any = None,
 ) -> None:
@@ -458,7 +461,7 @@ def run_episode(
     settings: dict[str, Any] | None = None,
     r1: str = "flip",
     flip_beyond: float = FLIP_BEYOND,
-    lift: float = LIFT,
+    lift: float | None = None,
     carry_speed: float = paths.CARRY,
     costs: Any = None,
     choose: str = "geometry",
@@ -474,8 +477,8 @@ def run_episode(
     strategy) takes, among the first moves of all cheapest plans, the one best for the arm
     (:func:`robot.choice.ranked_moves`) that it can plan a joint path for; ``"plan"`` takes the plan's own
     first move. ``r1`` chooses how an R1 loop is removed (see :func:`_execute`; ``flip_beyond`` is
-    :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope) and ``carry_speed`` (m/s) shape every
-    carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
+    :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope; None: :data:`LIFT`) and ``carry_speed`` (m/s) shape
+    every carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
     seed's). When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
     (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; when the grasps of all
     the cheapest first moves are out of the arm's reach, up to ``recoveries`` carries in a row bring that rope
@@ -491,6 +494,7 @@ def run_episode(
     from robot.sim.render import render
 
     start = time.perf_counter()
+    lift = LIFT if lift is None else lift
     if isinstance(costs, str):
         from robot.choice import parse_costs
 

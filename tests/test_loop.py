@@ -115,7 +115,7 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
     assert 1 <= report["moves"] <= 3 and report["steps"][0]["move"]["kind"] in ("R1", "END")
     from robot.loop import LIFT
 
-    assert report["steps"][0]["grasp"]["lift_m"] == LIFT  # carried at the loop's height, not the seed's 100 mm
+    assert report["steps"][0]["grasp"]["lift_m"] == LIFT  # the height the loop carried it at
     assert report["stop"] == "success" and report["max_steps"] == 12
     assert (tmp_path / "summary.gif").exists() and (tmp_path / "step-00.png").exists()
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
