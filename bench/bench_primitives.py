@@ -136,6 +136,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     p.add_argument("--table-only", action="store_true")
     args = p.parse_args(argv)
+    try:
+        bench_settings.apply(args.set)  # first: a setting may change the defaults below (robot.loop.LIFT)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     from robot import loop
 
     lift = loop.LIFT if args.lift is None else args.lift
@@ -143,11 +148,6 @@ def main(argv: list[str] | None = None) -> int:
     extra += [f"end_arc={args.end_arc}"] if args.end_arc is not None else []
     extra += [f"choose={args.choose}"] if args.choose != "seed" else []
     variant = ",".join(sorted(args.set + extra))
-    try:
-        bench_settings.apply(args.set)
-    except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
     rows = [json.loads(line) for line in args.results.read_text().splitlines()] if args.results.exists() else []
     if not args.table_only:
         done = {(r.get("variant", ""), r["seed"], r["crossings"], r["kind"]) for r in rows}

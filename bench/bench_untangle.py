@@ -5,6 +5,8 @@ crossings and two ropes with 1-4 crossings (ends in view), oracle perception, st
 optimal; about 10-15 min on a 2-core machine). Scale up with ``--episodes 20``; choose settings with
 ``--one 1-6 --two 1-4 --strategies paper,optimal``; ``--jobs 2`` runs episodes in parallel processes.
 ``--vision`` adds vision-perception episodes (robot.loop.VisionPerceiver) when perception's models load.
+``--set robot.choice.TIP_CARRIES=false`` (any module constant, as in bench_primitives.py; repeatable) runs the
+loop with a constant changed; the settings are part of each episode's key.
 
 Every episode is one line of JSON appended to ``--results`` (default ``out/bench_untangle.jsonl``) as soon as
 it ends; a rerun skips the episodes already there (same ropes, crossings, strategy, perception, seed and
