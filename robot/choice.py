@@ -231,20 +231,31 @@ def _clearest_end_pull(scene: Scene, gplan: GraspPlan, world: Any, side: str) ->
     if full < 1e-9:
         return gplan
 
-    def cost(cand: GraspPlan, turn: float) -> tuple[float, GraspPlan]:
+    def score(cand: GraspPlan) -> tuple[int, float]:
+        """The strands the pull crosses and the px of it the view cuts off."""
         kept = loop._in_view_target(cand, world.camera)
-        lost = full - kept.pull_px
-        return CROSSED_PX * pull_crossings(scene, kept, side) + SHORTFALL_WEIGHT * lost + TURN_PX_PER_DEG * turn, cand
+        return (pull_crossings(scene, kept, side) if CROSSED_PX else 0), full - kept.pull_px
 
-    best_cost, best = cost(gplan, 0.0)
+    crossed0, lost0 = score(gplan)
+    best_cost, best = CROSSED_PX * crossed0 + SHORTFALL_WEIGHT * lost0, gplan
     for turn in END_TURNS_DEG:
         for sign in (1.0, -1.0):
             a = math.radians(sign * turn)
             rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
             t = g + rot @ d
-            c, cand = cost(replace(gplan, target=(float(t[0]), float(t[1]))), turn)
+            cand = replace(gplan, target=(float(t[0]), float(t[1])))
+            crossed, lost = score(cand)
+            c = CROSSED_PX * crossed + SHORTFALL_WEIGHT * lost + TURN_PX_PER_DEG * turn
             if c < best_cost - 1e-6:
-                note = f"the pull turned {sign * turn:+.0f} deg to cross less rope and keep it in view"
+                why = [
+                    w
+                    for w, better in (
+                        ("cross less rope", crossed < crossed0),
+                        ("keep more of it in view", lost < lost0 - 0.5),
+                    )
+                    if better
+                ]
+                note = f"the pull turned {sign * turn:+.0f} deg to {' and '.join(why) or 'cost less'}"
                 best_cost, best = c, replace(cand, warnings=(*gplan.warnings, note))
     return best
 
