@@ -80,10 +80,11 @@ def run_recognize(args: argparse.Namespace) -> int:
     path = Path(args.image)
     image, notes = read_image(path, resize=args.resize)
     pipeline = _pipeline(args, path)
-    if args.ropes is not None:
+    if args.ropes is not None:  # the seed method decodes this many; the tracing method checks its count
         if args.method == "trace":
-            raise PerceptionError("--ropes applies to the seed method; the tracing method finds the rope count")
-        pipeline.ropes = args.ropes
+            pipeline.ropes_in_view = args.ropes
+        else:
+            pipeline.ropes = args.ropes
     result = pipeline(image)
     if notes:
         import dataclasses
@@ -127,7 +128,13 @@ def build_parser() -> tuple[argparse.ArgumentParser, list[str]]:
         help="trace: rope maps and tracing (default); seed: the seed's gradient map, detector and decoder",
     )
     r.add_argument("--rule", choices=["extended", "seed"], default="extended", help="the scene-type rule")
-    r.add_argument("--ropes", type=int, choices=[1, 2], help="skip the rule: decode this many ropes")
+    r.add_argument(
+        "--ropes",
+        type=int,
+        choices=[1, 2],
+        help="the ropes in view: the seed method decodes this many (skipping the rule); the trace method "
+        "traces again with other settings when it finds another number",
+    )
     r.set_defaults(func=run_recognize)
     missing = []
     for module, names in PLUGINS:

@@ -52,6 +52,10 @@ class TracePipeline:
         The scene-type rule reported (``"extended"`` or ``"seed"``); it chooses nothing here.
     size
         The (width, height) images must have; ``None`` (default) accepts any size.
+    ropes_in_view
+        How many ropes are in view, when the caller knows it (a robot knows what lies on its table); the
+        decoder then traces again with other settings when it finds another number
+        (:meth:`~perception.tracer.TraceDecoder.__call__`). ``None`` (default): the tracing finds the count.
     """
 
     def __init__(
@@ -61,9 +65,15 @@ class TracePipeline:
         *,
         rule: str = "extended",
         size: tuple[int, int] | None = None,
+        ropes_in_view: int | None = None,
     ) -> None:
         if rule not in RULES:
             raise PerceptionError(f"unknown scene-type rule {rule!r}; expected one of {RULES}")
+        if ropes_in_view is not None and (
+            isinstance(ropes_in_view, bool) or not isinstance(ropes_in_view, int) or ropes_in_view < 1
+        ):
+            raise PerceptionError(f"ropes_in_view must be a whole number >= 1 or None, got {ropes_in_view!r}")
+        self.ropes_in_view = ropes_in_view
         self.model = model
         self.decoder = decoder if decoder is not None else TraceDecoder()
         self.rule = rule
@@ -93,7 +103,8 @@ class TracePipeline:
         image, notes = check_image(image, size=self.size)
         maps = self.maps(image)
         decision = decide_scene_type(maps.rope > self.decoder.threshold, maps.ends, rule=self.rule)
-        result = self.decoder(maps)
+        known = self.ropes_in_view
+        result = self.decoder(maps, ropes=known) if known is not None else self.decoder(maps)
         details: dict[str, Any] = dict(result.details)
         labels: dict[int, int] = {}
         boxes: list[tuple[float, ...]] = []

@@ -31,6 +31,7 @@ An end that was never joined is kept as a free end, with a warning; a map with n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -43,7 +44,7 @@ from perception.errors import PerceptionError
 from perception.rope_maps import RopeMaps, draw_rope
 from perception.scene import Scene
 
-__all__ = ["TraceDecoder", "Start", "find_starts"]
+__all__ = ["TraceDecoder", "Start", "find_starts", "RETRACE_SETTINGS"]
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,22 @@ def find_starts(
     return out
 
 
+#: the settings :class:`TraceDecoder` tries, in this order, when it is told how many ropes are in view and its
+#: own find another number: finer steps that hold their heading through sharper turns under a crossing first
+#: (the compact tangles of the simulation cross at acute angles), measured on the simulation's frames
+#: (docs/tracing.md, "Knowing the rope count")
+RETRACE_SETTINGS: tuple[dict[str, float], ...] = (
+    {"step": 2.5, "turn_limit": 35.0, "bend_limit": 60.0},
+    {"step": 3.0, "turn_limit": 45.0, "bend_limit": 60.0},
+    {"step": 4.0, "turn_limit": 20.0, "bend_limit": 60.0},
+)
+
+
+def _rope_count(result: DecodeResult) -> int:
+    """How many ropes a decode found (0 without a scene)."""
+    return 0 if result.scene is None else len(result.scene.ropes)
+
+
 @dataclass
 class TraceDecoder:
     """Rope maps -> :class:`~perception.decoder.DecodeResult` by tracing (see the module docstring).
@@ -129,8 +146,30 @@ class TraceDecoder:
     min_rope_prob: float = 0.0
     max_length: float = 6000.0
 
-    def __call__(self, maps: RopeMaps) -> DecodeResult:
-        """Decode one image's maps."""
+    def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
+        """Decode one image's maps. ``ropes``, when the caller knows it (a robot knows what lies on its table),
+        is how many ropes are in view: if the trace finds another number, the maps are traced again with each
+        of :data:`RETRACE_SETTINGS` in turn and the first that finds ``ropes`` is kept (``details["retrace"]``
+        names it); if none does, the first result is kept with a warning."""
+        if ropes is not None and (isinstance(ropes, bool) or not isinstance(ropes, int) or ropes < 1):
+            raise PerceptionError(f"ropes must be a whole number >= 1 (the ropes in view), got {ropes!r}")
+        first = self._decode(maps)
+        if ropes is None or _rope_count(first) == ropes:
+            return first
+        for settings in RETRACE_SETTINGS:
+            again = dataclasses.replace(self, **settings)._decode(maps)
+            if _rope_count(again) == ropes:
+                said = ", ".join(f"{k}={v:g}" for k, v in settings.items())
+                note = (f"traced {_rope_count(first)} rope(s) where {ropes} lie in view; traced again with "
+                        f"{said}, which finds {ropes}")  # fmt: skip
+                details = {**again.details, "retrace": settings}
+                return dataclasses.replace(again, warnings=(note, *again.warnings), details=details)
+        note = (f"traced {_rope_count(first)} rope(s) where {ropes} lie in view (and no retrace setting finds "
+                f"{ropes}): the diagram is likely wrong")  # fmt: skip
+        return dataclasses.replace(first, warnings=(note, *first.warnings))
+
+    def _decode(self, maps: RopeMaps) -> DecodeResult:
+        """Decode one image's maps with this decoder's settings."""
         import cv2
 
         if not isinstance(maps, RopeMaps):

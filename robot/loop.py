@@ -158,12 +158,21 @@ class VisionPerceiver:
     (:class:`perception.trace_pipeline.TracePipeline`, ``method="trace"``, default) or the seed's
     (:class:`perception.pipeline.Pipeline`, ``method="seed"``), with the shipped weights; or any
     ``pipeline`` (image -> DecodeResult) given. The tracing pipeline takes the rope-maps weights
-    fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others."""
+    fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others.
+
+    The robot knows how many ropes it put on the table: a pipeline with a ``ropes_in_view`` attribute (the
+    tracing pipeline's) is told, before each image, how many ropes the world holds (``count_ropes=False``:
+    not told; the seed's pipeline is not told, as its ``ropes`` is a scene type, not a count)."""
 
     name = "vision"
 
     def __init__(
-        self, pipeline: Any | None = None, *, method: str = "trace", weights: str | Path | None = None
+        self,
+        pipeline: Any | None = None,
+        *,
+        method: str = "trace",
+        weights: str | Path | None = None,
+        count_ropes: bool = True,
     ) -> None:
         if pipeline is None:
             if method == "trace":
@@ -177,10 +186,13 @@ class VisionPerceiver:
             else:
                 raise ValueError(f"method must be 'trace' or 'seed', got {method!r}")
         self.pipeline = pipeline
+        self.count_ropes = count_ropes
 
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
         from perception.annotate import annotate
 
+        if self.count_ropes and hasattr(self.pipeline, "ropes_in_view"):
+            self.pipeline.ropes_in_view = len(world.ropes)
         result = self.pipeline(frame.rgb)
         if result.scene is None:
             raise PerceptionFailure("the vision pipeline gave no scene: " + "; ".join(result.warnings or ["no reason"]))

@@ -140,9 +140,31 @@ def test_vision_perceiver_takes_a_pipeline_or_a_method():
     class Frame:
         rgb = np.zeros((320, 640, 3), np.uint8)
 
-    empty = VisionPerceiver(lambda image: DecodeResult(None, ("no rope is visible",)))
+    empty = VisionPerceiver(lambda image: DecodeResult(None, ("no rope is visible",)), count_ropes=False)
     with pytest.raises(PerceptionFailure, match="no rope is visible"):
         empty(None, Frame())
+
+
+def test_vision_perceiver_tells_the_pipeline_how_many_ropes_lie_on_the_table():
+    from perception.decoder import DecodeResult
+    from robot.loop import PerceptionFailure, VisionPerceiver
+
+    class Counting:  # a pipeline that records the rope count it was told
+        ropes_in_view = None
+
+        def __call__(self, image):
+            return DecodeResult(None, (f"told {self.ropes_in_view}",))
+
+    class World:
+        ropes = [object(), object()]
+
+    class Frame:
+        rgb = np.zeros((320, 640, 3), np.uint8)
+
+    with pytest.raises(PerceptionFailure, match="told 2"):
+        VisionPerceiver(Counting())(World(), Frame())
+    with pytest.raises(PerceptionFailure, match="told None"):
+        VisionPerceiver(Counting(), count_ropes=False)(World(), Frame())
 
 
 def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp_path):

@@ -100,3 +100,10 @@ def test_subcommands_registered():
 def test_module_entry_point():
     run = subprocess.run([sys.executable, "-m", "perception", "--help"], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0 and "recognize" in run.stdout
+
+
+@pytest.mark.parametrize("method", ["trace", "seed"])
+def test_recognize_told_the_rope_count(data, capsys, method):
+    args = ["recognize", str(data / "images" / "loop.png"), "--oracle", str(data), "--method", method]
+    assert main([*args, "--ropes", "1"]) == 0
+    assert "gauss: U1- O1-" in capsys.readouterr().out

@@ -13,7 +13,7 @@ from perception.oracle import OracleRopeMaps
 from perception.rope_maps import RopeMaps, direction_map, doubled_angle, overlap_map
 from perception.scene import Scene
 from perception.trace_pipeline import TracePipeline
-from perception.tracer import TraceDecoder, find_starts
+from perception.tracer import RETRACE_SETTINGS, TraceDecoder, find_starts
 
 
 def _maps(p) -> RopeMaps:
@@ -269,3 +269,42 @@ def test_a_ring_that_touches_rope_is_kept():
     r = TraceDecoder()(_with_ring(_maps(p), (560.0, 70.0), 30.0))  # round the rope's right-hand end
     assert not any("closed ring" in w for w in r.warnings), r.warnings
     assert r.scene is not None and r.scene.diagram.n_strands >= 2
+
+
+def test_told_the_rope_count_the_decoder_traces_again_with_other_settings():
+    """A random rope (tests/paint.py, seed 24) whose default trace splits it in two: told that one rope lies in
+    view, the decoder retraces with RETRACE_SETTINGS and gets the true diagram, and says which settings."""
+    split, whole, hopeless = random_painted("one", 24, 4)[1:4]
+    dec = TraceDecoder()
+    first = dec(_maps(split))
+    assert first.scene is not None and len(first.scene.ropes) == 2 and not _same(first, split.scene)
+    told = dec(_maps(split), ropes=1)
+    assert _same(told, split.scene)
+    assert told.details["retrace"] in [dict(s) for s in RETRACE_SETTINGS]
+    assert told.warnings[0].startswith("traced 2 rope(s) where 1 lie in view; traced again with step=")
+    # the count already right: the first trace, untouched
+    plain, right = dec(_maps(whole)), dec(_maps(whole), ropes=1)
+    assert _same(right, whole.scene) and right.warnings == plain.warnings and "retrace" not in right.details
+    # no setting finds the count: the first trace, with a warning that says so
+    none = dec(_maps(hopeless), ropes=1)
+    assert len(none.scene.ropes) != 1 and "no retrace setting finds 1" in none.warnings[0]
+    assert none.scene.diagram.canonical() == dec(_maps(hopeless)).scene.diagram.canonical()
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "1"])
+def test_the_rope_count_must_be_a_whole_number(bad):
+    maps = _maps(paint([loop_rope()]))
+    with pytest.raises(PerceptionError, match="ropes must be a whole number >= 1"):
+        TraceDecoder()(maps, ropes=bad)
+    with pytest.raises(PerceptionError, match="ropes_in_view must be a whole number >= 1"):
+        TracePipeline(lambda image: maps, ropes_in_view=bad)
+
+
+def test_the_pipeline_passes_the_rope_count_it_is_told():
+    p = random_painted("one", 24, 4)[1]
+    maps = _maps(p)
+    pipe = TracePipeline(lambda image: maps)
+    assert len(pipe(p.image).scene.ropes) == 2
+    pipe.ropes_in_view = 1
+    result = pipe(p.image)
+    assert _same(result, p.scene) and "retrace" in result.details
