@@ -171,6 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--two", default="1-4", help="crossings for two ropes, ends in view (e.g. 1-4 or none)")
     p.add_argument("--strategies", default="paper,optimal")
     p.add_argument("--vision", action="store_true", help="also run with the vision pipeline, if its models load")
+    p.add_argument("--vision-only", action="store_true", help="run the vision episodes only (no oracle ones)")
     p.add_argument("--seed0", type=int, default=1000, help="episode i uses tangle seed seed0 + i")
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS, help="JSON lines file (appended; resumed)")
     p.add_argument("--jobs", type=int, default=1, help="parallel processes")
@@ -193,8 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)
-    perceptions = ["oracle"]
-    if args.vision:
+    perceptions = [] if args.vision_only else ["oracle"]
+    if args.vision or args.vision_only:
         try:
             from robot.loop import VisionPerceiver
 

@@ -36,6 +36,7 @@ __all__ = [
     "Perceiver",
     "OraclePerceiver",
     "VisionPerceiver",
+    "COUNT_ROPES",
     "PerceptionFailure",
     "StepRecord",
     "Episode",
@@ -153,6 +154,11 @@ def sim_weights() -> Path | None:
     return path if path.exists() else None
 
 
+#: whether the vision perceiver tells the tracing pipeline how many ropes lie on the table (read at call time,
+#: so ``bench/bench_untangle.py --set robot.loop.COUNT_ROPES=false`` measures without it)
+COUNT_ROPES = True
+
+
 class VisionPerceiver:
     """The vision pipeline on the rendered image: the tracing pipeline
     (:class:`perception.trace_pipeline.TracePipeline`, ``method="trace"``, default) or the seed's
@@ -161,8 +167,8 @@ class VisionPerceiver:
     fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others.
 
     The robot knows how many ropes it put on the table: a pipeline with a ``ropes_in_view`` attribute (the
-    tracing pipeline's) is told, before each image, how many ropes the world holds (``count_ropes=False``:
-    not told; the seed's pipeline is not told, as its ``ropes`` is a scene type, not a count)."""
+    tracing pipeline's) is told, before each image, how many ropes the world holds (``count_ropes``, by
+    default :data:`COUNT_ROPES`; the seed's pipeline is not told, as its ``ropes`` is a scene type, not a count)."""
 
     name = "vision"
 
@@ -172,7 +178,7 @@ class VisionPerceiver:
         *,
         method: str = "trace",
         weights: str | Path | None = None,
-        count_ropes: bool = True,
+        count_ropes: bool | None = None,
     ) -> None:
         if pipeline is None:
             if method == "trace":
@@ -191,7 +197,8 @@ class VisionPerceiver:
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
         from perception.annotate import annotate
 
-        if self.count_ropes and hasattr(self.pipeline, "ropes_in_view"):
+        count = COUNT_ROPES if self.count_ropes is None else self.count_ropes
+        if count and hasattr(self.pipeline, "ropes_in_view"):
             self.pipeline.ropes_in_view = len(world.ropes)
         result = self.pipeline(frame.rgb)
         if result.scene is None:
