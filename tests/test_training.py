@@ -310,3 +310,16 @@ def test_a_fine_tune_starts_from_the_init_weights_and_decays_its_lr(scene_folder
     assert cosine_lr(1e-3, 25, 100) > cosine_lr(1e-3, 50, 100) > cosine_lr(1e-3, 75, 100)
     decayed = train(_config(scene_folder, tmp_path / "f", lr_decay="cosine", **cfg))
     assert json.loads(decayed.with_suffix(".json").read_text())["training"]["lr_decay"] == "cosine"
+
+
+def test_the_crossing_weight_changes_the_rope_task_and_is_recorded(scene_folder, tmp_path):
+    import json
+
+    cfg = dict(task="rope", crop=32, depth=2, base_width=4, steps=2)
+    plain = train(_config(scene_folder, tmp_path / "a", **cfg))
+    heavy = train(_config(scene_folder, tmp_path / "b", crossing_weight=40.0, **cfg))
+    assert json.loads(heavy.with_suffix(".json").read_text())["training"]["crossing_weight"] == 40.0
+    a, b = _state(plain), _state(heavy)
+    assert not all(torch.equal(a[k], b[k]) for k in a)  # the same seed and data: only the loss differs
+    with pytest.raises(PerceptionError, match="crossing_weight"):  # part of what a resume must match
+        train(_config(scene_folder, tmp_path / "b", resume=True, **cfg))

@@ -47,6 +47,7 @@ def run_train(args: argparse.Namespace) -> int:
             val_samples=args.val_samples,
             val_every=args.val_every,
             overlap_pos_weight=args.overlap_pos_weight,
+            crossing_weight=args.crossing_weight,
             progress=not args.no_progress,
             crop=args.crop,
             clip_grad=args.clip_grad,
@@ -123,6 +124,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     t.add_argument("--max-minutes", type=_positive_float, help="stop cleanly after this much wall time")
     t.add_argument("--val-samples", type=int, default=32, help="validation images per evaluation")
     t.add_argument("--overlap-pos-weight", type=_positive_float, default=1.0, help="weight of overlap pixels")
+    t.add_argument(
+        "--crossing-weight",
+        type=_positive_float,
+        default=4.0,
+        help="rope task: the direction error inside overlaps counts 1 + this many times (it decides over/under)",
+    )
     t.add_argument("--val-every", type=_positive_int, help="validate every N steps (default: each epoch)")
     t.add_argument("--crop", type=_positive_int, help="rope task: train on square crops of this side (px)")
     t.add_argument("--clip-grad", type=_positive_float, help="clip each step's gradient norm to this")

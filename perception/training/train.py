@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +37,8 @@ class TrainConfig:
     ``data`` and ``val_data`` are lists of data folders (the detector trains on one- and two-rope folders
     together). ``max_minutes`` stops the run cleanly, after a checkpoint, once that much wall time has passed.
     Loss weights: ``rope_weight`` inside the gradient MSE, ``overlap_pos_weight`` inside the overlap loss,
-    then ``w_gradient``, ``w_overlap``, ``w_ends`` on the three terms of the gradient task. ``crop`` (rope
+    then ``w_gradient``, ``w_overlap``, ``w_ends`` on the three terms of the gradient task; ``crossing_weight``
+    (rope task) weights the direction error inside overlaps ``1 + crossing_weight`` times. ``crop`` (rope
     task) trains on square crops of that side; ``clip_grad`` clips the gradient norm of each step. ``init``
     names a weights file of the same task and architecture that the run starts from (a fine-tune, e.g. on
     simulated camera images); ``lr_decay="cosine"`` lowers the learning rate from ``lr`` to ``lr / 20`` over
@@ -61,6 +62,7 @@ class TrainConfig:
     w_overlap: float = 1.0
     w_ends: float = 1.0
     overlap_pos_weight: float = 1.0
+    crossing_weight: float = 4.0
     checkpoint_every: int = 50
     checkpoint_dir: str | None = None
     resume: bool = False
@@ -172,7 +174,7 @@ def _loss(config: TrainConfig, net: torch.nn.Module, batch: dict[str, Any]) -> t
     if config.task == "detector":
         return losses.detector_loss(net(batch["image"]), batch["boxes"], net.config.anchor)
     if config.task == "rope":
-        return losses.rope_maps_loss(net(batch["image"]), batch)
+        return losses.rope_maps_loss(net(batch["image"]), batch, crossing_weight=config.crossing_weight)
     out = net(batch["image"])
     l_grad = losses.weighted_mse(out["gradient"], batch["gradient"], batch["rope"], config.rope_weight)
     overlap = losses.soft_margin if config.ropes == 1 else losses.sigmoid_mse
@@ -212,7 +214,7 @@ def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
 
 _RESUME_KEYS = ("task", "ropes", "data", "batch", "lr", "seed", "base_width", "depth", "augment", "rope_weight",
                 "w_gradient", "w_overlap", "w_ends", "overlap_pos_weight", "crop", "clip_grad", "init",
-                "lr_decay")  # fmt: skip
+                "lr_decay", "crossing_weight")  # fmt: skip
 
 
 def train(config: TrainConfig) -> Path:
@@ -246,7 +248,8 @@ def train(config: TrainConfig) -> Path:
     if config.resume and ckpt_file.exists():
         state = torch.load(ckpt_file, map_location="cpu", weights_only=False)
         old = state["config"]
-        diff = [k for k in _RESUME_KEYS if old.get(k) != asdict(config).get(k)]
+        now, defaults = asdict(config), {f.name: f.default for f in fields(TrainConfig)}
+        diff = [k for k in _RESUME_KEYS if old.get(k, defaults.get(k)) != now.get(k)]  # a key added later: default
         if diff:
             raise PerceptionError(f"cannot resume from {ckpt_file}: it was trained with other {', '.join(diff)}")
         net.load_state_dict(state["model"])
