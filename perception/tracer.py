@@ -26,7 +26,8 @@ followed through the image (docs/tracing.md has the details and the limits):
    (:func:`perception.encoding.canonical_order`: the head is the end nearer the left edge).
 
 An end that was never joined is kept as a free end, with a warning; a map with no rope gives
-``scene=None`` and a warning (an empty table).
+``scene=None`` and a warning (an empty table). A caller that knows how many ropes are in view says so
+(``ropes``): a trace that finds another number is redone with :data:`RETRACE_SETTINGS`.
 """
 
 from __future__ import annotations
@@ -162,7 +163,7 @@ class TraceDecoder:
                 said = ", ".join(f"{k}={v:g}" for k, v in settings.items())
                 note = (f"traced {_rope_count(first)} rope(s) where {ropes} lie in view; traced again with "
                         f"{said}, which finds {ropes}")  # fmt: skip
-                details = {**again.details, "retrace": settings}
+                details = {**again.details, "retrace": dict(settings)}
                 return dataclasses.replace(again, warnings=(note, *again.warnings), details=details)
         note = (f"traced {_rope_count(first)} rope(s) where {ropes} lie in view (and no retrace setting finds "
                 f"{ropes}): the diagram is likely wrong")  # fmt: skip
