@@ -23,7 +23,7 @@ from perception.images import check_image
 from perception.pipeline import RULES, decide_scene_type
 from perception.protocols import RopeMapper
 from perception.rope_maps import RopeMaps
-from perception.tracer import TraceDecoder
+from perception.tracer import TraceDecoder, check_rope_count
 
 __all__ = ["TracePipeline", "decoder_for"]
 
@@ -69,10 +69,7 @@ class TracePipeline:
     ) -> None:
         if rule not in RULES:
             raise PerceptionError(f"unknown scene-type rule {rule!r}; expected one of {RULES}")
-        if ropes_in_view is not None and (
-            isinstance(ropes_in_view, bool) or not isinstance(ropes_in_view, int) or ropes_in_view < 1
-        ):
-            raise PerceptionError(f"ropes_in_view must be a whole number >= 1 or None, got {ropes_in_view!r}")
+        check_rope_count(ropes_in_view, "ropes_in_view")
         self.ropes_in_view = ropes_in_view
         self.model = model
         self.decoder = decoder if decoder is not None else TraceDecoder()

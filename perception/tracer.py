@@ -45,7 +45,7 @@ from perception.errors import PerceptionError
 from perception.rope_maps import RopeMaps, draw_rope
 from perception.scene import Scene
 
-__all__ = ["TraceDecoder", "Start", "find_starts", "RETRACE_SETTINGS"]
+__all__ = ["TraceDecoder", "Start", "find_starts", "RETRACE_SETTINGS", "check_rope_count"]
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,12 @@ RETRACE_SETTINGS: tuple[dict[str, float], ...] = (
 )
 
 
+def check_rope_count(value: object, name: str = "ropes") -> None:
+    """Raise PerceptionError unless ``value`` is None or a whole number >= 1 (how many ropes are in view)."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise PerceptionError(f"{name} must be a whole number >= 1 (the ropes in view) or None, got {value!r}")
+
+
 def _rope_count(result: DecodeResult) -> int:
     """How many ropes a decode found (0 without a scene)."""
     return 0 if result.scene is None else len(result.scene.ropes)
@@ -152,8 +158,7 @@ class TraceDecoder:
         is how many ropes are in view: if the trace finds another number, the maps are traced again with each
         of :data:`RETRACE_SETTINGS` in turn and the first that finds ``ropes`` is kept (``details["retrace"]``
         names it); if none does, the first result is kept with a warning."""
-        if ropes is not None and (isinstance(ropes, bool) or not isinstance(ropes, int) or ropes < 1):
-            raise PerceptionError(f"ropes must be a whole number >= 1 (the ropes in view), got {ropes!r}")
+        check_rope_count(ropes)
         first = self._decode(maps)
         if ropes is None or _rope_count(first) == ropes:
             return first
