@@ -63,7 +63,9 @@ def run_one(
         d = world.ropes[0].spec.diameter
         mask = reach_mask(world.camera, tool=world.tool, heights=(d / 2, d / 2 + lift))
         if choose == "ranked":
-            ranked = ranked_moves(scene, world, parse_costs("arm"), mask=mask, lift=lift, end_arc=end_arc)
+            ranked = ranked_moves(
+                scene, world, parse_costs("arm"), mask=mask, lift=lift, end_arc=end_arc, r1=loop.R1_MODE
+            )
             ranked = [c for c in ranked if c.error is None and c.move.kind is MoveKind[kind]]
             if not ranked:
                 return {**rec, "outcome": "no such move"}
@@ -75,7 +77,7 @@ def run_one(
             step = AbstractMove.from_move(seed_order(scene.diagram, found)[0])
         try:
             move = step.to_move(scene.diagram)
-            gplan, table, kept = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc)
+            gplan, table, kept = grasp_for(scene, move, world, mask=mask, lift=lift, end_arc=end_arc, r1=loop.R1_MODE)
             rec["pull_px"] = round(gplan.pull_px, 1)
             rec["kept"] = round(kept, 3)  # the fraction of the planned pull the view and reach limits left
             rec["rule"] = gplan.rule.value
@@ -83,7 +85,7 @@ def run_one(
                 rope = scene.ropes[gplan.strand]
                 s = gplan.arc_length
                 rec["end_arc_px"] = round(s if move.end[1] == "head" else rope.length - s, 1)
-            loop._execute(world, move.kind, table, d, lift=lift)
+            loop._execute(world, move.kind, table, d, lift=lift, r1=loop.R1_MODE)
             world.settle(4.0)
             after = loop.scene_from_world(world)
         except (RobotError, ValueError) as e:

@@ -92,9 +92,24 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             for i in range(1, len(ep.steps))
             if ep.steps[i].matched_prediction is False and ep.steps[i - 1].move is not None
         ],
+        step_log=[_step_line(s) for s in ep.steps],  # what each step saw and did, one line each
         wall_s=round(time.perf_counter() - t0, 2),
     )
     return rec
+
+
+def _step_line(step: Any) -> str:
+    """One step as a line: the diagram seen, the move (kind, crossings, end), the grasp summary, a note."""
+    parts = [step.observed or "-"]
+    if step.move is not None:
+        end = step.move.get("end")
+        parts.append(f"{step.move['kind']} {step.move['crossings']}" + (f" {end['side']}" if end else ""))
+    if step.grasp is not None:
+        parts.append(step.grasp["summary"])
+    for text in (step.note, step.error):
+        if text:
+            parts.append(text)
+    return " | ".join(parts)
 
 
 def _crossings(code: str) -> int | None:

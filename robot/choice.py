@@ -16,8 +16,10 @@ middle of the view, so that the camera sees its end again.
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -29,12 +31,16 @@ from moves.costs import Costs
 from perception.scene import Scene
 from robot.errors import RobotError
 from robot.grasp import (
+    TIGHTEN_GRASP_PX,
+    TIGHTEN_MAX_LOOP_PX,
+    GraspError,
     GraspPlan,
     GraspRule,
     TablePlan,
     grasp_yaw,
     path_crossings,
     plan_grasp,
+    plan_r1_tighten,
     plan_tip_carry,
     samples_along,
     table_points,
@@ -45,18 +51,22 @@ __all__ = [
     "Drag",
     "grasp_for",
     "first_moves",
+    "move_key",
+    "MoveMemory",
     "ranked_moves",
     "pull_crossings",
     "view_recovery",
     "view_recoveries",
     "reach_recoveries",
+    "room_recoveries",
     "RECOVERY_PULL_PX",
     "ARM_COSTS",
     "parse_costs",
 ]
 
-#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls first, then R2 (dearer
-#: than two end pulls), R1 last; the loop's default with the optimal strategy
+#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls and R1 (tightened, as the
+#: loop does since session 9; when R1 was a flip it cost 4) alike, R2 dearer than two of them; the loop's
+#: default with the optimal strategy, its ties broken by geometry (:func:`ranked_moves`)
 ARM_COSTS = "r1=4,r2=2.5"
 #: how far (px) a view recovery draws the rope back toward the middle of the view
 RECOVERY_PULL_PX = 120.0
@@ -81,6 +91,10 @@ TIP_CARRIES = True
 CROSSED_PX = 0.0
 #: ... and each degree the pull is turned from the seed's direction, in px
 TURN_PX_PER_DEG = 0.5
+#: a move that made no progress from a diagram counts this much dearer there for each time it did (the loop's
+#: memory, :class:`MoveMemory`), in the moves' own costs: an end pull's price, so that after it failed once an
+#: equally cheap move is tried first, and a dear one (an R1 flip) only after more failures
+FAILURE_COST = 1.0
 #: diagrams with more crossings than this are not ranked (the plan's own first move is taken): a cheapest
 #: plan per candidate costs too much there, and so many crossings usually mean a misread frame
 RANK_MAX_CROSSINGS = 12
@@ -94,7 +108,8 @@ class Candidate:
     ``in_reach`` whether the grasp and target are where the arm reaches them; ``kept`` the fraction of the
     planned pull left after the view and reach limits; ``drag_px`` the rope the move moves (lower is easier);
     ``error`` why no grasp could be planned (then ``gplan`` and ``table`` are None); ``crossed`` the strands
-    an end pull's path crosses (:func:`pull_crossings`)."""
+    an end pull's path crosses (:func:`pull_crossings`); ``failures`` how often the same move made no
+    progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``)."""
 
     move: AbstractMove
     plan_cost: float
@@ -105,10 +120,17 @@ class Candidate:
     drag_px: float = math.inf
     error: str | None = None
     crossed: int = 0
+    failures: int = 0
 
     def sort_key(self) -> tuple[float, ...]:
-        """Cheapest plan first, then a plannable grasp, in reach, then the least :attr:`effort`."""
-        return (round(self.plan_cost, 6), float(self.error is not None), float(not self.in_reach), self.effort)
+        """The cheapest plan first, a move that failed here counting :data:`FAILURE_COST` dearer for each
+        time, then a plannable grasp, in reach, the least :attr:`effort`."""
+        return (
+            round(self.plan_cost + FAILURE_COST * self.failures, 6),
+            float(self.error is not None),
+            float(not self.in_reach),
+            self.effort,
+        )
 
     @property
     def effort(self) -> float:
@@ -136,7 +158,11 @@ class Drag:
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (the step record's ``grasp``)."""
-        purpose = "back into view" if self.rule == "view-recovery" else "back into the arm's reach"
+        purpose = {
+            "view-recovery": "back into view",
+            "reach-recovery": "back into the arm's reach",
+            "room-recovery": "toward the middle, away from the border",
+        }.get(self.rule, self.rule)
         return {
             "rule": self.rule,
             "grasp_px": [round(float(v), 1) for v in self.grasp],
@@ -176,16 +202,27 @@ def grasp_for(
     the tip carry where it applies (:data:`TIP_CARRIES`), else the seed's construction
     (:func:`robot.grasp.plan_grasp`); then for R1 the flip target, for the seed's end pull the arc-length pull
     (``end_arc``, None keeps the seed's) turned clear of other rope and the view border
-    (:func:`_clearest_end_pull`); the target kept in view and shortened until the arm reaches it.
+    (:func:`_clearest_end_pull`); the target kept in view and shortened until the arm reaches it. With
+    ``r1="tighten"`` an R1 is pulled tight by a leg (:func:`robot.grasp.plan_r1_tighten`), and a loop too long
+    for that raises GraspError (the loop then prefers another move; ``r1="flip"`` flips any loop).
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or
     ValueError when no grasp can be planned."""
     from robot import loop
 
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
     tip = plan_tip_carry(scene, move, margin=loop.VIEW_MARGIN_PX) if TIP_CARRIES else None
-    gplan = replace(tip or plan_grasp(scene, move), lift_m=lift)  # the height the loop carries it at
+    tightened = None
+    if r1 == "tighten" and move.kind is MoveKind.R1 and not move.inverse:  # the leg with most of its pull in view
+        legs = plan_r1_tighten(scene, move)
+        if not legs:
+            raise GraspError(
+                f"R1 on crossing {move.crossings[0]}: the loop is too long to pull tight (more than "
+                f"{TIGHTEN_MAX_LOOP_PX:.0f} px) or has no leg {TIGHTEN_GRASP_PX:.0f} px long"
+            )
+        tightened = max(legs, key=lambda p: loop._in_view_target(p, world.camera).pull_px)
+    gplan = replace(tightened or tip or plan_grasp(scene, move), lift_m=lift)  # the height the loop carries it at
     planned = gplan.pull_px
-    if r1 == "flip" and gplan.rotation is not None:
+    if r1 in ("flip", "tighten") and gplan.rotation is not None:
         beyond = loop.FLIP_BEYOND if flip_beyond is None else flip_beyond
         gplan = replace(gplan, target=loop.flip_target(scene, gplan, beyond=beyond, mask=mask))
         planned = gplan.pull_px
@@ -198,7 +235,7 @@ def grasp_for(
     gplan = loop._in_view_target(gplan, world.camera)
     table = gplan.to_table(world.camera)
     target, kept = loop.reachable_target(world, table.grasp_xy, table.target_xy, height=lift + diameter / 2)
-    if kept < 1.0 and (table.rotation is None or r1 == "flip"):
+    if kept < 1.0 and (table.rotation is None or r1 in ("flip", "tighten")):
         px = world.camera.pixel_from_table(np.array([*target, 0.0]))
         note = f"target out of the arm's reach: pull shortened to {kept:.0%}"
         gplan = replace(gplan, target=(float(px[0]), float(px[1])), warnings=(*gplan.warnings, note))
@@ -260,11 +297,14 @@ def _clearest_end_pull(scene: Scene, gplan: GraspPlan, world: Any, side: str) ->
     return best
 
 
-def first_moves(diagram: Diagram, costs: Costs | None = None) -> list[tuple[AbstractMove, float]]:
+def first_moves(
+    diagram: Diagram, costs: Costs | None = None, *, slack: float = 0.0
+) -> list[tuple[AbstractMove, float]]:
     """Every reducing first move (R2, R1, end pull) of a cheapest plan of ``diagram`` under ``costs``, with
-    that plan's cost: each move's cost plus :func:`moves.optimal_plan`'s cost from its result. Empty when
-    no reducing move starts a plan that reaches 0 crossings, or the diagram has more than
-    :data:`RANK_MAX_CROSSINGS` crossings."""
+    that plan's cost: each move's cost plus :func:`moves.optimal_plan`'s cost from its result; with
+    ``slack``, also those of plans that cost at most that much more (``math.inf``: every reducing move that
+    starts a plan reaching 0). Empty when no reducing move starts a plan that reaches 0 crossings, or the
+    diagram has more than :data:`RANK_MAX_CROSSINGS` crossings."""
     import moves
 
     if len(diagram) > RANK_MAX_CROSSINGS:
@@ -283,7 +323,46 @@ def first_moves(diagram: Diagram, costs: Costs | None = None) -> list[tuple[Abst
     if not found:
         return []
     best = min(c for _, c in found)
-    return [(s, c) for s, c in found if c <= best + _EPS]
+    return sorted(((s, c) for s, c in found if c <= best + slack + _EPS), key=lambda sc: sc[1])
+
+
+def move_key(move: AbstractMove) -> str:
+    """A move's identity within the diagram it acts on (its kind, crossings, darts, end and rule), as text:
+    the loop's memory of the moves that made no progress from a diagram is keyed by it."""
+    fields = move.to_json()
+    fields.pop("result", None)
+    return json.dumps(fields, sort_keys=True)
+
+
+@dataclass
+class MoveMemory:
+    """What the loop remembers within an episode: per diagram seen (its code), how often each move made from
+    it made no progress (the next look saw no fewer crossings, or a rope dragged out of view).
+    :meth:`made` notes a move, :meth:`observed` judges it on the next look; :meth:`failed` is what
+    :func:`ranked_moves` takes."""
+
+    failures: dict[str, dict[str, int]] = field(default_factory=dict)
+    last: tuple[str, str, int] | None = None
+
+    def made(self, code: str, move: AbstractMove, crossings: int) -> None:
+        """Note that ``move`` was made from the diagram ``code`` of ``crossings`` crossings."""
+        self.last = (code, move_key(move), crossings)
+
+    def observed(self, crossings: int, *, dragged_out: bool = False) -> bool:
+        """Judge the last move noted by the diagram seen after it; True when it made no progress."""
+        if self.last is None:
+            return False
+        code, key, before = self.last
+        self.last = None
+        if crossings < before and not dragged_out:
+            return False
+        tried = self.failures.setdefault(code, {})
+        tried[key] = tried.get(key, 0) + 1
+        return True
+
+    def failed(self, code: str) -> dict[str, int]:
+        """The moves that made no progress from diagram ``code``, by :func:`move_key`, with how often."""
+        return dict(self.failures.get(code, {}))
 
 
 def ranked_moves(
@@ -296,20 +375,29 @@ def ranked_moves(
     r1: str = "flip",
     flip_beyond: float | None = None,
     end_arc: float | None = None,
+    failed: Mapping[str, int] | None = None,
 ) -> list[Candidate]:
     """The first moves of the cheapest plans of ``scene``'s diagram, best for the arm first
-    (:meth:`Candidate.sort_key`); see the module docstring."""
+    (:meth:`Candidate.sort_key`); see the module docstring.
+
+    ``failed`` counts, by :func:`move_key`, the moves that made no progress when they were made from this same
+    diagram before (the loop's memory): each such time counts :data:`FAILURE_COST` against the move, and the
+    first moves of plans up to that much dearer become candidates too, so that a move that failed here gives
+    way to an equally cheap one, then to dearer ones, rather than being made again and again."""
     from robot.sim.reach import in_reach
 
+    failed = failed or {}
+    slack = FAILURE_COST * max(failed.values(), default=0)
     out = []
-    for step, cost in first_moves(scene.diagram, costs):
+    for step, cost in first_moves(scene.diagram, costs, slack=slack):
+        failures = failed.get(move_key(step), 0)
         try:
             move = step.to_move(scene.diagram)
             gplan, table, kept = grasp_for(
                 scene, move, world, mask=mask, lift=lift, r1=r1, flip_beyond=flip_beyond, end_arc=end_arc
             )
         except (RobotError, ValueError) as e:
-            out.append(Candidate(step, cost, error=str(e)))
+            out.append(Candidate(step, cost, error=str(e), failures=failures))
             continue
         points = np.array([gplan.grasp, gplan.target])
         reach = bool(np.all(in_reach(mask, points))) if mask is not None else True
@@ -321,7 +409,7 @@ def ranked_moves(
                 crossed = pull_crossings(scene, gplan, move.end[1])
         elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
             drag += 2 * math.pi * gplan.construction.circle[2]
-        out.append(Candidate(step, cost, gplan, table, reach, kept, float(drag), crossed=crossed))
+        out.append(Candidate(step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures))
     return sorted(out, key=Candidate.sort_key)
 
 
@@ -382,6 +470,17 @@ def reach_recoveries(
             break
     away = _middle(scene) - np.asarray(near, dtype=float)
     return [replace(_drag(scene, world, strand, s, away, lift), rule="reach-recovery") for s in chosen]
+
+
+def room_recoveries(
+    scene: Scene, world: Any, *, mask: np.ndarray, lift: float, strand: int, near: tuple[float, float], count: int = 4
+) -> list[Drag]:
+    """Carries that give a pull room: the view border or the arm's reach would cut the pull at ``near`` (the
+    grasp the loop wants, px) short, so rope ``strand`` is first taken where :func:`reach_recoveries` takes it
+    (the points nearest ``near`` well inside the reach) and carried toward the middle of the view; rule
+    ``room-recovery``."""
+    drags = reach_recoveries(scene, world, mask=mask, lift=lift, strand=strand, near=near, count=count)
+    return [replace(d, rule="room-recovery") for d in drags]
 
 
 def _middle(scene: Scene) -> np.ndarray:

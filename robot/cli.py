@@ -121,6 +121,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(
                 f"  move   {record.move['kind']} on crossing(s) {record.move['crossings']} -> {record.predicted or '-'}"
             )
+        if record.note:
+            print(f"  note   {record.note}")
         if record.grasp is not None:
             print(f"  grasp  {record.grasp['summary']}")
         if record.error:

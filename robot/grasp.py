@@ -24,6 +24,10 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
   crossing is lifted by its tip and carried over the strand it lies on, to where the end segment lies taut
   beyond that strand: nothing has to slide under anything, and only the end segment moves. Where the
   carry would cross other rope or land on it, or the end passes under, the seed's ring pull is used.
+- (a) R1, ``r1-tighten`` (not in the seed; :func:`plan_r1_tighten`): grasp a leg of the loop just past its
+  crossing and pull it away from the crossing by the loop's length: the loop is drawn into the leg, shrinks
+  and, since the rope carries no torsion, turns over and is gone, while the table's friction holds the other
+  leg. The seed's lift-and-turn needs a rope that carries torsion.
 - ``polyline-fallback``: where the seed's construction fails (the ring meets the rope in other than four
   places, the chosen point is not on the move's segment, no line hit, a degenerate circle), the grasp is
   placed on the move's segment from the scene's polylines, and a warning says why.
@@ -81,6 +85,7 @@ __all__ = [
     "TablePlan",
     "plan_grasp",
     "plan_tip_carry",
+    "plan_r1_tighten",
     "path_crossings",
     "samples_along",
     "grasp_yaw",
@@ -113,6 +118,14 @@ TIP_TURNS_DEG = (30.0, 45.0, 60.0, 15.0, 75.0)
 """``tip-carry``: the carry's direction from the crossing, this far (degrees, either side) from the rope's
 own way on past the crossing (which the rest of the rope takes), in this order of preference."""
 TIP_ACROSS_MIN = 0.35
+#: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
+TIGHTEN_GRASP_PX = RING_RADIUS_PX
+#: ... and the pull is the loop's arc length plus this much (px)
+TIGHTEN_EXTRA_PX = 40.0
+#: loops longer than this (px of rope between the two passages) are not pulled tight: in the loop's episodes
+#: (session 9) tightening made progress 11 times in 21 with pulls up to 160 px and 4 times in 16 with longer
+#: ones, where the pull drags the rope more than it draws the loop in
+TIGHTEN_MAX_LOOP_PX = 120.0
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""
 
@@ -132,6 +145,7 @@ class GraspRule(enum.Enum):
     POLYLINE_CIRCLE = "polyline-circle"
     R3_MIRROR = "r3-mirror"
     TIP_CARRY = "tip-carry"
+    R1_TIGHTEN = "r1-tighten"
     POLYLINE_FALLBACK = "polyline-fallback"
 
 
@@ -524,6 +538,53 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
                 construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
             )
     return None
+
+
+def plan_r1_tighten(scene: Scene, move: _MoveLike) -> list[GraspPlan]:
+    """R1 by tightening (rule ``r1-tighten``): for each leg of the loop, head side first, that runs on
+    :data:`TIGHTEN_GRASP_PX` past the loop's crossing, grasp it there and pull it straight away from the
+    crossing by the loop's arc length plus :data:`TIGHTEN_EXTRA_PX`. The loop is drawn into the pulled leg
+    and shrinks until it turns over (the rope carries no torsion); the table's friction holds the other leg.
+    Empty for a move that is not an R1 removal, a loop longer than :data:`TIGHTEN_MAX_LOOP_PX`, or when neither
+    leg is long enough."""
+    if move.kind is not MoveKind.R1 or move.inverse:
+        return []
+    label = move.crossings[0]
+    crossing = scene.crossings[label]
+    if crossing.over.strand != crossing.under.strand:
+        return []
+    strand = crossing.over.strand
+    rope = scene.ropes[strand]
+    a, b = sorted((crossing.over.arc_length, crossing.under.arc_length))
+    if b - a > TIGHTEN_MAX_LOOP_PX:
+        return []
+    c = np.array(crossing.centre, dtype=float)
+    pull = (b - a) + TIGHTEN_EXTRA_PX
+    plans = []
+    for s_grasp in (a - TIGHTEN_GRASP_PX, b + TIGHTEN_GRASP_PX):
+        if not 0.0 <= s_grasp <= rope.length:
+            continue
+        g = np.asarray(rope.point_at(s_grasp), dtype=float)[:2]
+        u = g - c
+        if float(np.hypot(*u)) < 1e-6:
+            continue
+        u = u / float(np.hypot(*u))
+        plans.append(
+            GraspPlan(
+                kind=MoveKind.R1,
+                crossings=(label,),
+                grasp=_pt(g),
+                target=_pt(g + pull * u),
+                lift_m=LIFT_M,
+                yaw=grasp_yaw(scene, strand, s_grasp),
+                strand=strand,
+                arc_length=float(s_grasp),
+                segment=move.grasp,
+                rule=GraspRule.R1_TIGHTEN,
+                construction=Construction(crossing_centres=(_pt(c),)),
+            )
+        )
+    return plans
 
 
 def _end_passage(scene: Scene, strand: int, side: str, label: int) -> Any:

@@ -15,6 +15,7 @@ or at the step budget. Failures are reported in the :class:`Episode`, never hidd
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
@@ -27,6 +28,7 @@ import numpy as np
 
 from knotcore.diagram import Diagram
 from knotcore.notation import format as format_code
+from knotcore.primitives import MoveKind
 from perception.encoding import canonical_order
 from perception.scene import Scene
 from robot import iiwa, paths
@@ -37,10 +39,14 @@ __all__ = [
     "OraclePerceiver",
     "VisionPerceiver",
     "COUNT_ROPES",
+    "REMEMBER_FAILURES",
+    "WATCH_PULLS",
+    "R1_MODE",
     "PerceptionFailure",
     "StepRecord",
     "Episode",
     "scene_from_world",
+    "world_crossings",
     "same_diagram",
     "run_episode",
 ]
@@ -110,8 +116,21 @@ def scene_from_world(world: Any, *, jitter_seed: int = 0) -> Scene:
     return Scene.from_polylines(jittered, widths=by_key, image_size=(cam.width, cam.height), source="oracle")
 
 
-def _true_crossings(world: Any, perceiver: Any) -> int:
-    """How many crossings the ropes really have (the oracle's view), unless the perceiver is the oracle."""
+def world_crossings(world: Any) -> int:
+    """How many times the ropes cross, seen from straight above: every link, in the camera's view or out of
+    it (the simulation's ground truth, which a rope dragged partly out of view can hide from a camera)."""
+    from knotcore.layout import find_intersections
+
+    lines = [rope.points()[:, :2] for rope in world.ropes]
+    return len(find_intersections(lines)) if lines else 0
+
+
+def _true_crossings(world: Any, perceiver: Any, *, whole: bool = True) -> int:
+    """How many crossings the ropes really have: with ``whole``, of the whole ropes, in view or out of it
+    (:func:`world_crossings`; for ropes that lie wholly in view at the start); else those in view (ropes that
+    run out of view by design), which only a perceiver other than the oracle can miss."""
+    if whole:
+        return world_crossings(world)
     if isinstance(perceiver, OraclePerceiver):
         return 0
     try:
@@ -142,6 +161,16 @@ class OraclePerceiver:
 
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
         return scene_from_world(world), None
+
+    def watch(self, world: Any, predicted: Diagram) -> bool:
+        """Whether the ropes, seen now (mid-carry: the held rope is seen where it hangs), already lie as
+        ``predicted`` or have fewer crossings than it. A perceiver without this method does not watch
+        carries (the vision pipeline: the arm hides the rope from the overhead camera while it pulls)."""
+        try:
+            now = scene_from_world(world).diagram
+        except PerceptionFailure:
+            return False
+        return len(now) < len(predicted) or same_diagram(now, predicted)
 
 
 def sim_weights() -> Path | None:
@@ -220,6 +249,7 @@ class StepRecord:
     recognition: str | None = None
     error: str | None = None
     mismatch: str | None = None
+    note: str | None = None
     wall_s: float = 0.0
 
 
@@ -288,6 +318,25 @@ VIEW_MARGIN_PX = 50.0
 #: session 7), but whole episodes came out the same (16 of 18 at 1-3 crossings, 7 of 18 at 4-6) and the
 #: default scene of ``make demo`` was not untangled at 30 mm (2 moves at 100 mm)
 LIFT = paths.LIFT
+#: how the loop removes an R1 loop (``r1`` of :func:`run_episode`): ``"flip"`` carries the loop's tip over its
+#: crossing; ``"tighten"`` pulls a leg so that the loop shrinks and turns over (:func:`robot.grasp.plan_r1_tighten`,
+#: the flip where no leg is long enough); ``"turn"`` is the seed's lift-and-turn (needs a rope with torsion)
+R1_MODE = "flip"
+#: with :data:`WATCH_PULLS`, pulls are watched where the perceiver can watch them (the oracle:
+#: :meth:`OraclePerceiver.watch`): the carry stops this far (m) after the rope first lies as the move predicts
+#: (its diagram, or fewer crossings) instead of running the whole planned pull on
+WATCH_MARGIN_M = 0.04
+#: on in the loop's measured defaults (session 9, with :data:`R1_MODE`, :data:`ROOM_KEPT` and
+#: :data:`REMEMBER_FAILURES`; docs/untangling.md); False: every carry runs its whole planned length
+WATCH_PULLS = False
+#: when the best move keeps less than this fraction of its pull (the view border or the arm's reach cut it),
+#: the loop first carries the rope there toward the middle of the view (:func:`robot.choice.room_recoveries`,
+#: move kind ``ROOM``); 0 turns this off
+ROOM_KEPT = 0.0
+#: True: the loop remembers, per diagram seen, the moves that made no progress from it (no fewer crossings, or
+#: a rope dragged out of view) and counts them dearer when it sees that diagram again
+#: (:func:`robot.choice.ranked_moves`' ``failed``); False turns the memory off
+REMEMBER_FAILURES = False
 
 
 def flip_target(
@@ -358,13 +407,15 @@ def _motion(
     raises UnreachableError or JointLimitError when the arm cannot do it. ``lift`` None is :data:`LIFT`."""
     options: dict[str, Any] = {"rope_diameter": rope_diameter, "lift": LIFT if lift is None else lift}
     target = None
-    if r1 == "flip" and table.rotation is not None:
+    if r1 in ("flip", "tighten") and table.rotation is not None:
         kind, target = "R2", table.target_xy  # the same carry as a bigon's: grasp, lift, move, lower, release
     elif table.rotation is not None:
         options["angle"] = abs(table.rotation)
         options["sense"] = "counterclockwise" if table.rotation > 0 else "clockwise"
     else:
         target = table.target_xy
+        if getattr(kind, "value", kind) == "R1":  # an R1 without a turn (tightened): a carry like an end pull's
+            kind = "END"
     return paths.plan_primitive(kind, table.grasp_xy, target, yaw=table.yaw, q_start=world.q, **options)
 
 
@@ -378,12 +429,16 @@ def _execute(
     lift: float | None = None,
     carry_speed: float = paths.CARRY,
     motion: Any = None,
-) -> None:
+    watch: Callable[[], bool] | None = None,
+) -> bool:
     """Carry out one primitive in the world: the Cartesian path with grasp and release at their waypoints.
 
     ``r1="flip"`` carries an R1 loop's tip, raised, over its crossing to the far side (``table.target_xy``);
     ``r1="turn"`` is the seed's lift-and-rotate in place, which needs a rope that carries torsion. ``motion``
-    is :func:`_motion`'s plan when the caller made it already.
+    is :func:`_motion`'s plan when the caller made it already. ``watch``, when given, is asked after every
+    step of the carry whether the rope already lies as the move means it to; once it has said so and the hand
+    has carried on :data:`WATCH_MARGIN_M` more, the hand lets go where it is (the rest of the carry is not
+    made). Returns True when the carry was cut short so.
     """
     waypoints, joints = motion if motion is not None else _motion(world, kind, table, rope_diameter, r1=r1, lift=lift)
     # follow the planned joint path (its IK is continuous through R1's half turn), row by row; the hand acts
@@ -391,6 +446,7 @@ def _execute(
     tcp = [iiwa.forward_tcp(q, world.tool) for q in joints.path]
     floor: float | None = None  # put the held rope down on top of rope lying at the target, not into it
     last = 0
+    seen: np.ndarray | None = None  # where the TCP was when ``watch`` first said the move was done
     for row in range(1, len(joints.path)):
         wp = waypoints[int(joints.segment[row])]
         if wp.name == "lower" and world.hand.grasped is not None:  # the rope below may move while lowering
@@ -412,8 +468,24 @@ def _execute(
             world.grasp(rope, link, tolerance=max(0.02, 2 * rope_diameter))
         elif last_of_segment and wp.name == "release":
             world.release()
+        if watch is not None and wp.name == "move" and world.hand.grasped is not None:
+            here = tcp[row][:3, 3]
+            if seen is None and watch():
+                seen = here
+            if seen is not None and float(np.linalg.norm(here - seen)) >= WATCH_MARGIN_M - 1e-9:
+                # done: put the rope down here (on top of rope lying below), let go, lift the open hand clear
+                down = tcp[row].copy()
+                below = _landing_floor(world, here, rope_diameter)
+                down[2, 3] = max(rope_diameter / 2, below if below is not None else 0.0)
+                world.move_to(down, seconds=max(float(here[2] - down[2, 3]), 0.0) / paths.SLOW + 2 * world.time_step)
+                world.release()
+                down[2, 3] += paths.APPROACH
+                world.move_to(down, seconds=paths.APPROACH / paths.SLOW)
+                world.park(seconds=1.5)
+                return True
     world.release()
     world.park(seconds=1.5)
+    return False
 
 
 #: execution failures after which the loop looks again and replans: the hand lost the rope or missed it
@@ -478,7 +550,7 @@ def run_episode(
     out: str | Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     settings: dict[str, Any] | None = None,
-    r1: str = "flip",
+    r1: str | None = None,
     flip_beyond: float = FLIP_BEYOND,
     lift: float | None = None,
     carry_speed: float = paths.CARRY,
@@ -508,12 +580,20 @@ def run_episode(
     :attr:`Episode.stop` names the kind.
     """
     import moves
-    from robot.choice import grasp_for, ranked_moves, reach_recoveries, view_recoveries
+    from robot.choice import (
+        MoveMemory,
+        grasp_for,
+        ranked_moves,
+        reach_recoveries,
+        room_recoveries,
+        view_recoveries,
+    )
     from robot.grasp_draw import draw_grasp
     from robot.sim.render import render
 
     start = time.perf_counter()
     lift = LIFT if lift is None else lift
+    r1 = R1_MODE if r1 is None else r1
     if isinstance(costs, str):
         from robot.choice import parse_costs
 
@@ -531,8 +611,10 @@ def run_episode(
     had_out_of_view = False
     in_a_row = 0  # view recoveries since the last diagram move
     reaches = 0  # reach recoveries since the last diagram move
+    rooms = 0  # room recoveries since the last diagram move
     misses = 0  # grasps lost or missed in a row
     index = 0
+    memory = MoveMemory()  # the moves that made no progress, per diagram seen
 
     def recover(
         kind: str, note: str, drag: Any, motion: Any, record: StepRecord, frame: Any, scene: Scene, t0: float
@@ -572,6 +654,7 @@ def run_episode(
         record = StepRecord(index, code)
         episode.steps.append(record)
         out_of_view = _has_out_of_view_end(scene.diagram)
+        memory.observed(len(scene.diagram), dragged_out=out_of_view and not had_out_of_view and index > 0)
         if index == 0:
             episode.initial_code = code
             had_out_of_view = out_of_view
@@ -595,9 +678,10 @@ def run_episode(
         if out_dir is not None and recognition is not None:
             record.recognition = f"recognition-{index:02d}.png"
             _save_png(out_dir / record.recognition, recognition)
-        if len(scene.diagram) == 0:
-            left = _true_crossings(world, perceiver)  # a camera that sees no crossing may be wrong: check
-            if left:
+        hidden = out_of_view and not had_out_of_view  # a rope was dragged partly out of view
+        left = _true_crossings(world, perceiver, whole=not had_out_of_view) if len(scene.diagram) == 0 else 0
+        if len(scene.diagram) == 0 and not (left and hidden):  # (crossings out of view: draw the rope back first)
+            if left:  # a camera that sees no crossing may be wrong: the simulation says they still cross
                 episode.reason = (f"perception saw no crossing, but the ropes still cross {left} time(s) "
                                   "(the simulation's ground truth)")  # fmt: skip
                 episode.stop = "perception"
@@ -606,7 +690,7 @@ def run_episode(
                 episode.success, episode.reason, episode.stop = True, "0 crossings", "success"
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
-        if out_of_view and not had_out_of_view:
+        if hidden:
             options = view_recoveries(scene, world, mask=mask, lift=lift) if in_a_row < recoveries else []
             drag, motion = _first_doable(world, options, diameter, lift)
             if drag is None or index >= budget:
@@ -643,7 +727,10 @@ def run_episode(
         options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
         chosen, motion, wanted = None, None, None
         if choose == "geometry" and strategy == "optimal":
-            for cand in ranked_moves(scene, world, costs, **options):
+            failed = memory.failed(code) if REMEMBER_FAILURES else None
+            if failed:
+                record.note = f"{len(failed)} move(s) made no progress from this diagram before: they come last"
+            for cand in ranked_moves(scene, world, costs, failed=failed, **options):
                 if cand.error is not None:
                     continue
                 wanted = wanted or cand
@@ -667,6 +754,21 @@ def run_episode(
                 index += 1
                 continue
         reaches = 0
+        if chosen is not None and chosen.kept < ROOM_KEPT and rooms < recoveries and chosen.gplan is not None:
+            # the view or the arm's reach cuts the pull short: first carry the rope there toward the middle
+            options = room_recoveries(
+                scene, world, mask=mask, lift=lift, strand=chosen.gplan.strand, near=chosen.gplan.grasp
+            )
+            drag, motion = _first_doable(world, options, diameter, lift)
+            if drag is not None:
+                predicted = None
+                rooms += 1
+                note = f"make room: the pull would keep {chosen.kept:.0%} of its length"
+                if recover("ROOM", note, drag, motion, record, frame, scene, t0):
+                    break
+                index += 1
+                continue
+        rooms = 0
         record.move = step.to_json()
         record.predicted = format_code(step.result, "gauss")
         predicted = step.result
@@ -675,7 +777,8 @@ def run_episode(
             if chosen is not None and chosen.gplan is not None and chosen.table is not None:
                 gplan, table = chosen.gplan, chosen.table
             else:
-                gplan, table, _ = grasp_for(scene, move, world, **options)
+                fallback = {**options, "r1": "flip" if r1 == "tighten" else r1}  # any loop, when nothing else is left
+                gplan, table, _ = grasp_for(scene, move, world, **fallback)
             record.grasp = _grasp_json(gplan, table)
             picture = draw_grasp(scene, gplan, image=frame.rgb, scale=1)
         except (RobotError, ValueError) as e:
@@ -684,8 +787,16 @@ def run_episode(
             episode.reason, episode.stop = record.error, "grasp_planning"
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
+        watch = None
+        carry = move.kind is MoveKind.END or (move.kind is MoveKind.R1 and table.rotation is None)
+        if WATCH_PULLS and carry and hasattr(perceiver, "watch"):
+            watch = functools.partial(perceiver.watch, world, step.result)
         try:
-            _execute(world, move.kind, table, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion)
+            cut = _execute(
+                world, move.kind, table, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion, watch=watch
+            )
+            if cut:
+                record.note = "; ".join(filter(None, [record.note, "the carry stopped once the rope lay as predicted"]))
             world.settle(4.0)
         except RobotError as e:
             record.error = f"execution failed: {e}"
@@ -701,6 +812,7 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
             break
         misses = 0
+        memory.made(code, step, len(scene.diagram))
         _finish_record(record, t0, on_step, out_dir, frame, picture, gplan, scene)
         index += 1
     episode.wall_s = round(time.perf_counter() - start, 2)

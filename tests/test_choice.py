@@ -26,6 +26,51 @@ def test_first_moves_are_those_of_the_cheapest_plans():
     assert sorted(m.end for m, _ in dear) == [(0, "head"), (0, "tail")]
 
 
+def test_first_moves_with_slack_take_dearer_plans_too_cheapest_first():
+    loop = parse("U1- O1-")
+    dear = moves.Costs(r1=4.0)
+    assert sorted(m.end for m, _ in first_moves(loop, dear, slack=2.0)) == [(0, "head"), (0, "tail")]
+    every = first_moves(loop, dear, slack=math.inf)
+    assert [(m.kind.value, cost) for m, cost in every] == [("END", 1.0), ("END", 1.0), ("R1", 4.0)]
+
+
+def test_move_key_tells_moves_apart_and_names_the_same_move_alike():
+    d = parse("U1- O1-")
+    keys = [choice.move_key(m) for m, _ in first_moves(d)]
+    assert len(set(keys)) == 3
+    assert keys == [choice.move_key(m) for m, _ in first_moves(parse("U1- O1-"))]
+
+
+def test_the_memory_counts_moves_that_made_no_progress_from_a_diagram():
+    d = parse("U1+ O2+ O3+ U3+ O4- O1+ U2+ U4-")
+    ends = {m.end: m for m, _ in first_moves(d, moves.Costs.parse("r1=4,r2=2.5")) if m.end is not None}
+    head, tail = ends[(0, "head")], ends[(0, "tail")]
+    memory = choice.MoveMemory()
+    assert memory.observed(4) is False and memory.failed("x") == {}  # nothing was made yet
+    memory.made("x", head, 4)
+    assert memory.observed(2) is False and memory.failed("x") == {}  # two fewer crossings: progress
+    memory.made("x", head, 4)
+    assert memory.observed(4) is True  # as many crossings as before
+    memory.made("x", head, 4)
+    assert memory.observed(6) is True  # more
+    memory.made("x", tail, 4)
+    assert memory.observed(3, dragged_out=True) is True  # fewer, but a rope was dragged out of view
+    assert memory.failed("x") == {choice.move_key(head): 2, choice.move_key(tail): 1}
+    assert memory.failed("y") == {}
+    assert memory.observed(1) is False  # judged once only
+
+
+def test_a_move_that_failed_from_a_diagram_counts_dearer_there():
+    step = SimpleNamespace(kind=MoveKind.END)
+    assert choice.FAILURE_COST == 1.0
+    tried = Candidate(step, 2.0, None, None, True, 1.0, 10.0, failures=1)  # as dear as a 3.0 plan now
+    same = Candidate(step, 2.0, None, None, True, 1.0, 500.0)  # the same plan cost, more effort, not tried
+    dear = Candidate(step, 5.0, None, None, True, 1.0, 1.0)  # a dearer plan (an R1 flip, say)
+    twice = Candidate(step, 2.0, None, None, True, 1.0, 10.0, failures=2)
+    often = Candidate(step, 2.0, None, None, True, 1.0, 10.0, failures=4)
+    assert sorted([often, twice, dear, tried, same], key=Candidate.sort_key) == [same, tried, twice, dear, often]
+
+
 @pytest.mark.parametrize("code", ["O1- U1- O2+ U2+", "U1+ U2- O3- O2- O1+ U3-", "O1+ U2+ O3+ U1+ O2+ U3+"])
 @pytest.mark.parametrize("costs", [None, "r1=4,r2=2.5"])
 def test_every_first_move_starts_a_plan_of_the_least_cost(code, costs):
@@ -190,7 +235,7 @@ def test_costs_from_text():
     assert parse_costs(None) is None and parse_costs("unit") is None
     assert parse_costs("arm") == moves.Costs.parse(ARM_COSTS)
     arm = parse_costs("arm")
-    assert 2 * arm.end < arm.r2 < arm.r1  # end pulls first, then R2, then R1
+    assert arm.end <= arm.r1 and 2 * arm.end < arm.r2  # end pulls first (R1 as cheap when it is pulled tight)
     assert parse_costs("r2=3") == moves.Costs(r2=3.0)
     with pytest.raises(moves.MovesError, match="name=value"):
         parse_costs("fast")
@@ -204,3 +249,50 @@ def test_a_diagram_with_too_many_crossings_is_not_ranked():
     assert len(parse(code)) == n and first_moves(parse(code)) == []
     small = " ".join(f"U{i}- O{i}-" for i in range(1, 4))
     assert first_moves(parse(small))
+
+
+def test_ranked_moves_put_a_move_that_failed_here_last_and_widen_the_choice():
+    from robot.loop import scene_from_world
+    from robot.sim.reach import reach_mask
+    from robot.sim.tangles import make_tangle
+    from robot.sim.world import World
+
+    with World(seed=2) as world:
+        make_tangle(world, 2, seed=2)
+        scene = scene_from_world(world)
+        mask = reach_mask(world.camera, tool=world.tool, heights=(0.006, 0.106))
+        costs = choice.parse_costs("arm")
+        first = choice.ranked_moves(scene, world, costs, mask=mask, lift=0.1)
+        assert first and all(c.failures == 0 for c in first)
+        best = choice.move_key(first[0].move)
+        again = choice.ranked_moves(scene, world, costs, mask=mask, lift=0.1, failed={best: 1})
+        assert choice.move_key(again[-1].move) == best and again[-1].failures == 1
+        assert choice.move_key(again[0].move) != best
+        # the first moves of plans up to FAILURE_COST dearer are candidates now, not only the cheapest
+        wider = first_moves(scene.diagram, costs, slack=choice.FAILURE_COST)
+        assert {choice.move_key(c.move) for c in again} == {choice.move_key(m) for m, _ in wider}
+        thrice = choice.ranked_moves(scene, world, costs, mask=mask, lift=0.1, failed={best: 3})
+        assert len(thrice) == len(first_moves(scene.diagram, costs, slack=3 * choice.FAILURE_COST))
+
+
+def test_rope_near_the_border_is_carried_toward_the_middle_to_make_room():
+    from robot.choice import room_recoveries
+    from robot.loop import scene_from_world
+    from robot.sim.reach import reach_mask
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    with World(seed=1) as world:
+        x = np.linspace(0.45, 0.6, 20)  # near the left border of the view (table y = +0.38 m)
+        world.add_rope(np.column_stack([x, np.full(20, 0.38), np.full(20, 0.006)]), RopeSpec(length=0.15))
+        world.settle(0.5)
+        scene = scene_from_world(world)
+        mask = reach_mask(world.camera, tool=world.tool, heights=(0.006, 0.106))
+        near = tuple(scene.ropes[0].point_at(scene.ropes[0].length / 2))
+        assert near[0] < 60  # in view, close to the border
+        drags = room_recoveries(scene, world, mask=mask, lift=0.1, strand=0, near=near)
+        assert drags and all(d.rule == "room-recovery" for d in drags)
+        w, h = scene.image_size
+        for d in drags:
+            assert d.target[0] > d.grasp[0] + 50  # toward the middle of the view
+        assert "toward the middle" in drags[0].to_json()["summary"]

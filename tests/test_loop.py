@@ -17,6 +17,7 @@ from robot.loop import (
     flip_target,
     same_diagram,
     step_budget,
+    world_crossings,
 )
 
 
@@ -208,3 +209,123 @@ def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
     assert set(evaluate_rope(net, src, src.ids)) >= {"rope_iou", "exact"}
     assert tune_tracer(net, src, src.ids)
     assert main(["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "3", "1"]) == 2
+
+
+def _crossing_ropes(world):
+    """Two straight ropes in view, one across the other: one crossing."""
+    from robot.sim.rope import RopeSpec
+
+    n = 30
+    world.add_rope(
+        np.column_stack([np.full(n, 0.5), np.linspace(-0.15, 0.15, n), np.full(n, 0.006)]), RopeSpec(length=0.3)
+    )
+    world.add_rope(
+        np.column_stack([np.linspace(0.4, 0.6, n), np.full(n, 0.05), np.full(n, 0.018)]), RopeSpec(length=0.2)
+    )
+    world.settle(1.0)
+
+
+def test_the_oracle_watches_whether_the_rope_lies_as_predicted():
+    from robot.loop import OraclePerceiver, scene_from_world
+    from robot.sim.world import World
+
+    oracle = OraclePerceiver()
+    with World(seed=1, arm=False) as world:
+        _crossing_ropes(world)
+        seen = scene_from_world(world).diagram
+        assert len(seen) == 1
+        assert oracle.watch(world, seen)  # as predicted
+        assert not oracle.watch(world, parse("-"))  # predicted none, one is left
+        assert oracle.watch(world, parse("O1 U1 O2 U2"))  # fewer crossings than predicted
+        assert world_crossings(world) == 1
+
+
+def test_world_crossings_counts_rope_out_of_the_cameras_view_too():
+    from robot.loop import scene_from_world
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    with World(seed=1, arm=False) as world:
+        n = 30  # two ropes crossing at table y = 0.6 m, beyond the view's edge at 0.42 m
+        world.add_rope(
+            np.column_stack([np.full(n, 0.5), np.linspace(0.3, 0.7, n), np.full(n, 0.006)]), RopeSpec(length=0.4)
+        )
+        world.add_rope(
+            np.column_stack([np.linspace(0.4, 0.6, n), np.full(n, 0.6), np.full(n, 0.018)]), RopeSpec(length=0.2)
+        )
+        world.settle(1.0)
+        assert len(scene_from_world(world).diagram) == 0  # the camera sees no crossing
+        assert world_crossings(world) == 1
+
+
+def test_a_watched_carry_stops_once_the_rope_lies_as_predicted():
+    from types import SimpleNamespace
+
+    from robot import loop
+    from robot.loop import _execute
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    assert loop.WATCH_MARGIN_M == 0.04
+    table = SimpleNamespace(grasp_xy=(0.55, 0.0), target_xy=(0.55, 0.12), yaw=0.0, rotation=None)
+    moved = {}
+    for done_after in (3, None):  # "done" on the third step of the carry; never done
+        with World(seed=1) as world:
+            n = 30
+            line = np.column_stack([np.full(n, 0.55), np.linspace(-0.15, 0.15, n), np.full(n, 0.006)])
+            world.add_rope(line, RopeSpec(length=0.3))
+            world.settle(1.0)
+            calls = []
+
+            def watch(calls=calls, world=world, done_after=done_after):
+                calls.append(world.hand.grasped is not None)
+                return done_after is not None and len(calls) >= done_after
+
+            before = world.ropes[0].points()
+            middle = int(np.argmin(np.abs(before[:, 1])))
+            cut = _execute(world, "END", table, 0.012, lift=0.03, watch=watch)
+            assert cut is (done_after is not None)
+            assert all(calls) and world.hand.grasped is None  # asked only while holding; let go at the end
+            after = world.ropes[0].points()
+            moved[done_after] = float(after[middle, 1] - before[middle, 1])
+            assert after[:, 2].max() < 0.02  # put down, not dropped from above
+    assert 0.03 < moved[3] < 0.09  # about 2 + 4 cm of the 12 cm carry
+    assert moved[None] > 0.10  # the whole carry
+
+
+def test_a_small_loop_pulled_tight_turns_over_and_is_gone():
+    """The rope carries no torsion, so a kink loop drawn into its leg turns over: R1 by tightening."""
+    import math
+
+    from knotcore.primitives import MoveKind, find_moves
+    from robot.choice import grasp_for
+    from robot.loop import _execute, scene_from_world
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    # a prolate cycloid's one loop (4 cm across) on a rope along the table's y axis, legs 30 cm long
+    r = 0.04
+    t = np.linspace(-math.pi, math.pi, 140)
+    t0 = 1.895494267  # where r/2 t = r sin t: the loop's crossing
+    z = 0.006 + 0.012 * np.exp(-(((t - t0) / 0.35) ** 2))
+    mid = np.column_stack([0.5 - r * np.cos(t), r / 2 * t - r * np.sin(t), z])
+    n = 59
+    head = np.column_stack(
+        [np.full(n, mid[0, 0]), np.linspace(mid[0, 1] - 0.3, mid[0, 1], n + 1)[:-1], np.full(n, 0.006)]
+    )
+    tail = np.column_stack(
+        [np.full(n, mid[-1, 0]), np.linspace(mid[-1, 1], mid[-1, 1] + 0.3, n + 1)[1:], np.full(n, 0.006)]
+    )
+    line = np.vstack([head, mid, tail])
+    length = float(np.sum(np.linalg.norm(np.diff(line, axis=0), axis=1)))
+    with World(seed=1) as world:
+        world.add_rope(line, RopeSpec(length=0.999 * length))
+        world.settle(2.0)
+        scene = scene_from_world(world)
+        assert len(scene.diagram) == 1
+        (move,) = [m for m in find_moves(scene.diagram, [MoveKind.R1]) if not m.inverse]
+        gplan, table, kept = grasp_for(scene, move, world, mask=None, lift=0.03, r1="tighten")
+        assert gplan.rule.value == "r1-tighten" and table.rotation is None and kept > 0.9
+        _execute(world, move.kind, table, 0.012, r1="tighten", lift=0.03)
+        world.settle(3.0)
+        assert len(scene_from_world(world).diagram) == 0

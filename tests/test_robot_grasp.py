@@ -16,11 +16,14 @@ from robot.grasp import (
     LIFT_M,
     PULL_FACTOR,
     RING_RADIUS_PX,
+    TIGHTEN_EXTRA_PX,
+    TIGHTEN_GRASP_PX,
     GraspError,
     GraspPlan,
     GraspRule,
     grasp_yaw,
     plan_grasp,
+    plan_r1_tighten,
     rope_mask,
 )
 from robot.grasp_draw import draw_grasp, save_grasp_picture
@@ -217,6 +220,31 @@ def test_r1_grasps_the_far_side_of_the_loop_and_turns_as_the_move_says(over_firs
     assert (plan.rotation.seed_sense is Turn.COUNTERCLOCKWISE) is scene.diagram.first_is_over(m.crossings[0])
     disagree = any("the seed's rule" in w for w in plan.warnings)
     assert disagree is (plan.rotation.seed_sense is not plan.rotation.sense)
+
+
+@pytest.mark.parametrize("over_first", [True, False])
+@pytest.mark.parametrize("angle", [0.0, 2.0])
+def test_r1_tighten_pulls_a_leg_away_from_the_crossing_by_the_loop_length(over_first, angle, monkeypatch):
+    import robot.grasp
+
+    scene = gs.loop_scene(over_first=over_first, angle=angle)
+    (m,) = moves_of(scene, "R1")
+    crossing = scene.crossings[m.crossings[0]]
+    a, b = sorted((crossing.over.arc_length, crossing.under.arc_length))
+    assert b - a > robot.grasp.TIGHTEN_MAX_LOOP_PX and plan_r1_tighten(scene, m) == []  # too long a loop
+    monkeypatch.setattr(robot.grasp, "TIGHTEN_MAX_LOOP_PX", 1.1 * (b - a))
+    legs = plan_r1_tighten(scene, m)
+    assert [p.arc_length for p in legs] == pytest.approx([a - TIGHTEN_GRASP_PX, b + TIGHTEN_GRASP_PX])
+    o = np.array(crossing.centre)
+    for plan in legs:
+        assert plan.rule is GraspRule.R1_TIGHTEN and plan.kind is MoveKind.R1 and plan.rotation is None
+        assert plan.pull_px == pytest.approx(b - a + TIGHTEN_EXTRA_PX, abs=0.01)  # the loop's length and a little
+        g, t = np.array(plan.grasp), np.array(plan.target)
+        away = (g - o) / np.linalg.norm(g - o)
+        assert (t - g) @ away == pytest.approx(plan.pull_px, abs=0.01)  # straight away from the crossing
+        assert np.linalg.norm(g - o) > 0.5 * TIGHTEN_GRASP_PX  # on the leg, past the crossing
+    end = [x for x in moves_of(scene, "END")][0]
+    assert plan_r1_tighten(scene, end) == []  # only for an R1 removal
 
 
 def test_r1_on_an_unsigned_diagram_takes_the_sense_from_the_crossing_tangents():
