@@ -7,7 +7,8 @@ polylines (light grey on dark grey). On it, by move:
   point ``e``, the grasp ``o1`` and the target ``o11`` (the seed's labels) with the pull arrow;
 - (b) R2: the segment between the two crossing centres, its perpendicular bisector, the points ``e1`` and
   ``e2`` where it meets the first and the second segment, the target ``e22`` and the drag arrow;
-- (a) R1: the fitted circle, its centre ``x``, the grasp ``ee`` (blue) and an arrow for the turn;
+- (a) R1: the fitted circle, its centre ``x``, the grasp ``ee`` (blue) and an arrow for the turn (pulled tight
+  by a leg, ``r1-tighten``: the pull to ``t``);
 - (c) R3: the grasp ``g``, the target ``t`` and the arrow across the opposite crossing.
 
 Every picture also shows the finger-closing direction (magenta bar) at the grasp, the crossings (``c1``...),
@@ -97,6 +98,8 @@ def draw_grasp(scene: Scene, plan: GraspPlan, *, image: npt.ArrayLike | None = N
             cv2.drawMarker(pic, P((cx, cy)), YELLOW, cv2.MARKER_TILTED_CROSS, 8 * scale, 2)
             _text(pic, "x", _off(P((cx, cy)), scale), YELLOW, scale)
             cv2.line(pic, P(k.crossing_centres[0]), P(g), YELLOW, 1, cv2.LINE_AA)
+        if plan.rotation is None:  # pulled tight by a leg (r1-tighten): the pull, as for an end pull
+            _pull(pic, P, plan, scale, None, "t")
         cv2.circle(pic, P(g), 4 * scale, BLUE, -1, cv2.LINE_AA)
         _text(pic, "ee", _off(P(g), scale), BLUE, scale)
         if plan.rotation is not None:

@@ -295,28 +295,14 @@ def test_a_watched_carry_stops_once_the_rope_lies_as_predicted():
 
 def test_a_small_loop_pulled_tight_turns_over_and_is_gone():
     """The rope carries no torsion, so a kink loop drawn into its leg turns over: R1 by tightening."""
-    import math
-
     from knotcore.primitives import MoveKind, find_moves
     from robot.choice import grasp_for
     from robot.loop import _execute, scene_from_world
     from robot.sim.rope import RopeSpec
+    from robot.sim.tangles import kink_centreline
     from robot.sim.world import World
 
-    # a prolate cycloid's one loop (4 cm across) on a rope along the table's y axis, legs 30 cm long
-    r = 0.04
-    t = np.linspace(-math.pi, math.pi, 140)
-    t0 = 1.895494267  # where r/2 t = r sin t: the loop's crossing
-    z = 0.006 + 0.012 * np.exp(-(((t - t0) / 0.35) ** 2))
-    mid = np.column_stack([0.5 - r * np.cos(t), r / 2 * t - r * np.sin(t), z])
-    n = 59
-    head = np.column_stack(
-        [np.full(n, mid[0, 0]), np.linspace(mid[0, 1] - 0.3, mid[0, 1], n + 1)[:-1], np.full(n, 0.006)]
-    )
-    tail = np.column_stack(
-        [np.full(n, mid[-1, 0]), np.linspace(mid[-1, 1], mid[-1, 1] + 0.3, n + 1)[1:], np.full(n, 0.006)]
-    )
-    line = np.vstack([head, mid, tail])
+    line = kink_centreline(0.04, 0.3)  # one kink loop on a rope along the table's y axis, legs 30 cm long
     length = float(np.sum(np.linalg.norm(np.diff(line, axis=0), axis=1)))
     with World(seed=1) as world:
         world.add_rope(line, RopeSpec(length=0.999 * length))

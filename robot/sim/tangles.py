@@ -68,6 +68,7 @@ __all__ = [
     "diagram_of",
     "view_box",
     "reach_region",
+    "kink_centreline",
 ]
 
 _DS = 0.005  # walk step (m)
@@ -642,3 +643,26 @@ def make_tangle(
         f"could not make {crossings} crossing(s) of {ropes} rope(s) with {ends} ends (seed {seed}) "
         f"in {attempts} attempts; the last: {last}"
     )
+
+
+def kink_centreline(
+    radius: float = 0.04, leg: float = 0.3, *, x: float = 0.5, diameter: float = 0.012, points: int = 140
+) -> np.ndarray:
+    """A rope's centreline (m, table frame, (n, 3)) with one kink loop (an R1) and straight legs along the
+    table's y axis: a prolate cycloid's loop, ``radius`` across half its width, at ``x``, its second pass one
+    ``diameter`` higher where it crosses the first, legs ``leg`` long each side. For tests and pictures of
+    what the loop does with a kink."""
+    a = radius / 2
+    lo, hi = 0.5, 3.0  # the crossing: a t = radius sin t
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if (a * lo - radius * math.sin(lo)) * (a * mid - radius * math.sin(mid)) > 0 else (lo, mid)
+    t0 = 0.5 * (lo + hi)
+    t = np.linspace(-math.pi, math.pi, points)
+    z = diameter / 2 + diameter * np.exp(-(((t - t0) / 0.35) ** 2))
+    loop = np.column_stack([x - radius * np.cos(t), a * t - radius * np.sin(t), z])
+    n = max(2, int(round(leg / 0.005)))
+    y0, y1 = loop[0, 1], loop[-1, 1]
+    head = np.column_stack([np.full(n, loop[0, 0]), np.linspace(y0 - leg, y0, n + 1)[:-1], np.full(n, diameter / 2)])
+    tail = np.column_stack([np.full(n, loop[-1, 0]), np.linspace(y1, y1 + leg, n + 1)[1:], np.full(n, diameter / 2)])
+    return np.vstack([head, loop, tail])
