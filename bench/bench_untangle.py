@@ -9,7 +9,8 @@ optimal; about 10-15 min on a 2-core machine). Scale up with ``--episodes 20``; 
 loop with a constant changed; the settings are part of each episode's key.
 
 Every episode is one line of JSON appended to ``--results`` (default ``out/bench_untangle.jsonl``) as soon as
-it ends; a rerun skips the episodes already there (same ropes, crossings, strategy, perception, seed and
+it ends (with ``step_log``, a line per step: the diagram seen, the move, the grasp and any note); a rerun
+skips the episodes already there (same ropes, crossings, strategy, perception, seed and
 loop options), so an interrupted run resumes. Episode ``i`` of a setting uses tangle seed ``seed0 + i``, the
 same for every strategy (paired). At the end a markdown table summarises the results file for the
 settings asked for: success rate, moves per success against the optimal plan's length, observations that

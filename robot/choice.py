@@ -64,9 +64,9 @@ __all__ = [
     "parse_costs",
 ]
 
-#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls and R1 (tightened, as the
-#: loop does since session 9; when R1 was a flip it cost 4) alike, R2 dearer than two of them; the loop's
-#: default with the optimal strategy, its ties broken by geometry (:func:`ranked_moves`)
+#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls first, then R2 (dearer
+#: than two end pulls), R1 last (the flip seldom removes its loop); the loop's default with the optimal strategy.
+#: With R1 pulled tight (``robot.loop.R1_MODE = "tighten"``) session 9 measured ``r1=1,r2=2.5``
 ARM_COSTS = "r1=4,r2=2.5"
 #: how far (px) a view recovery draws the rope back toward the middle of the view
 RECOVERY_PULL_PX = 120.0

@@ -123,8 +123,8 @@ TIGHTEN_GRASP_PX = RING_RADIUS_PX
 #: ... and the pull is the loop's arc length plus this much (px)
 TIGHTEN_EXTRA_PX = 40.0
 #: loops longer than this (px of rope between the two passages) are not pulled tight: in the loop's episodes
-#: (session 9) tightening made progress 10 times in 21 with pulls up to 160 px and 4 times in 16 with longer
-#: ones, where the pull drags the rope more than it draws the loop in
+#: (session 9) tightening made progress 10 times in 21 with pulls up to 160 px (loops up to 120 px) and 4 times
+#: in 16 with longer ones, where the pull drags the rope more than it draws the loop in
 TIGHTEN_MAX_LOOP_PX = 120.0
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""

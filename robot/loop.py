@@ -326,8 +326,9 @@ R1_MODE = "flip"
 #: :meth:`OraclePerceiver.watch`): the carry stops this far (m) after the rope first lies as the move predicts
 #: (its diagram, or fewer crossings) instead of running the whole planned pull on
 WATCH_MARGIN_M = 0.04
-#: on in the loop's measured defaults (session 9, with :data:`R1_MODE`, :data:`ROOM_KEPT` and
-#: :data:`REMEMBER_FAILURES`; docs/untangling.md); False: every carry runs its whole planned length
+#: True: pulls are watched. Off by default, as are :data:`ROOM_KEPT`, :data:`REMEMBER_FAILURES` and R1 pulled
+#: tight: with all four (session 9, docs/untangling.md) the loop untangled more of the benchmark's tangles but
+#: not the default scene of ``make demo``
 WATCH_PULLS = False
 #: when the best move keeps less than this fraction of its pull (the view border or the arm's reach cut it),
 #: the loop first carries the rope there toward the middle of the view (:func:`robot.choice.room_recoveries`,
@@ -729,7 +730,7 @@ def run_episode(
         if choose == "geometry" and strategy == "optimal":
             failed = memory.failed(code) if REMEMBER_FAILURES else None
             if failed:
-                record.note = f"{len(failed)} move(s) made no progress from this diagram before: they come last"
+                record.note = f"{len(failed)} move(s) made no progress from this diagram before: they count dearer"
             for cand in ranked_moves(scene, world, costs, failed=failed, **options):
                 if cand.error is not None:
                     continue
@@ -743,8 +744,8 @@ def run_episode(
         if chosen is None and wanted is not None and wanted.gplan is not None and reaches < recoveries:
             # every grasp is out of the arm's reach: bring the rope of the best one back into reach first
             strand, near = wanted.gplan.strand, wanted.gplan.grasp
-            options = reach_recoveries(scene, world, mask=mask, lift=lift, strand=strand, near=near)
-            drag, motion = _first_doable(world, options, diameter, lift)
+            drags = reach_recoveries(scene, world, mask=mask, lift=lift, strand=strand, near=near)
+            drag, motion = _first_doable(world, drags, diameter, lift)
             if drag is not None:
                 predicted = None
                 reaches += 1
@@ -756,10 +757,10 @@ def run_episode(
         reaches = 0
         if chosen is not None and chosen.kept < ROOM_KEPT and rooms < recoveries and chosen.gplan is not None:
             # the view or the arm's reach cuts the pull short: first carry the rope there toward the middle
-            options = room_recoveries(
+            drags = room_recoveries(
                 scene, world, mask=mask, lift=lift, strand=chosen.gplan.strand, near=chosen.gplan.grasp
             )
-            drag, motion = _first_doable(world, options, diameter, lift)
+            drag, motion = _first_doable(world, drags, diameter, lift)
             if drag is not None:
                 predicted = None
                 rooms += 1
