@@ -31,9 +31,6 @@ from moves.costs import Costs
 from perception.scene import Scene
 from robot.errors import RobotError
 from robot.grasp import (
-    TIGHTEN_GRASP_PX,
-    TIGHTEN_MAX_LOOP_PX,
-    GraspError,
     GraspPlan,
     GraspRule,
     TablePlan,
@@ -203,8 +200,9 @@ def grasp_for(
     (:func:`robot.grasp.plan_grasp`); then for R1 the flip target, for the seed's end pull the arc-length pull
     (``end_arc``, None keeps the seed's) turned clear of other rope and the view border
     (:func:`_clearest_end_pull`); the target kept in view and shortened until the arm reaches it. With
-    ``r1="tighten"`` an R1 is pulled tight by a leg (:func:`robot.grasp.plan_r1_tighten`), and a loop too long
-    for that raises GraspError (the loop then prefers another move; ``r1="flip"`` flips any loop).
+    ``r1="tighten"`` an R1 is pulled tight by a leg (:func:`robot.grasp.plan_r1_tighten`; flipped when neither
+    leg is long enough; a loop longer than ``robot.grasp.TIGHTEN_MAX_LOOP_PX`` raises GraspError, so that the
+    loop prefers another move, and its last resort flips it).
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or
     ValueError when no grasp can be planned."""
     from robot import loop
@@ -212,14 +210,9 @@ def grasp_for(
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
     tip = plan_tip_carry(scene, move, margin=loop.VIEW_MARGIN_PX) if TIP_CARRIES else None
     tightened = None
-    if r1 == "tighten" and move.kind is MoveKind.R1 and not move.inverse:  # the leg with most of its pull in view
+    if r1 == "tighten" and move.kind is MoveKind.R1:  # the leg with most of its pull in view; no leg: the flip
         legs = plan_r1_tighten(scene, move)
-        if not legs:
-            raise GraspError(
-                f"R1 on crossing {move.crossings[0]}: the loop is too long to pull tight (more than "
-                f"{TIGHTEN_MAX_LOOP_PX:.0f} px) or has no leg {TIGHTEN_GRASP_PX:.0f} px long"
-            )
-        tightened = max(legs, key=lambda p: loop._in_view_target(p, world.camera).pull_px)
+        tightened = max(legs, key=lambda p: loop._in_view_target(p, world.camera).pull_px) if legs else None
     gplan = replace(tightened or tip or plan_grasp(scene, move), lift_m=lift)  # the height the loop carries it at
     planned = gplan.pull_px
     if r1 in ("flip", "tighten") and gplan.rotation is not None:

@@ -122,10 +122,10 @@ TIP_ACROSS_MIN = 0.35
 TIGHTEN_GRASP_PX = RING_RADIUS_PX
 #: ... and the pull is the loop's arc length plus this much (px)
 TIGHTEN_EXTRA_PX = 40.0
-#: loops longer than this (px of rope between the two passages) are not pulled tight: in the loop's episodes
-#: (session 9) tightening made progress 10 times in 21 with pulls up to 160 px (loops up to 120 px) and 4 times
-#: in 16 with longer ones, where the pull drags the rope more than it draws the loop in
-TIGHTEN_MAX_LOOP_PX = 120.0
+#: loops longer than this (px of rope between the two passages) are not pulled tight. No limit by default: in the
+#: loop's episodes (session 9) tightening made progress 10 times in 21 with pulls up to 160 px and 4 times in 16
+#: with longer ones, but with a 120 px limit whole episodes at 4-6 crossings came out worse (7 of 18, against 11)
+TIGHTEN_MAX_LOOP_PX = math.inf
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""
 
@@ -545,8 +545,8 @@ def plan_r1_tighten(scene: Scene, move: _MoveLike) -> list[GraspPlan]:
     :data:`TIGHTEN_GRASP_PX` past the loop's crossing, grasp it there and pull it straight away from the
     crossing by the loop's arc length plus :data:`TIGHTEN_EXTRA_PX`. The loop is drawn into the pulled leg
     and shrinks until it turns over (the rope carries no torsion); the table's friction holds the other leg.
-    Empty for a move that is not an R1 removal, a loop longer than :data:`TIGHTEN_MAX_LOOP_PX`, or when neither
-    leg is long enough."""
+    Empty for a move that is not an R1 removal, or when neither leg is long enough; raises GraspError for a loop
+    longer than :data:`TIGHTEN_MAX_LOOP_PX`."""
     if move.kind is not MoveKind.R1 or move.inverse:
         return []
     label = move.crossings[0]
@@ -557,7 +557,10 @@ def plan_r1_tighten(scene: Scene, move: _MoveLike) -> list[GraspPlan]:
     rope = scene.ropes[strand]
     a, b = sorted((crossing.over.arc_length, crossing.under.arc_length))
     if b - a > TIGHTEN_MAX_LOOP_PX:
-        return []
+        raise GraspError(
+            f"R1 on crossing {label}: the loop is {b - a:.0f} px long, too long to pull tight "
+            f"(TIGHTEN_MAX_LOOP_PX = {TIGHTEN_MAX_LOOP_PX:.0f})"
+        )
     c = np.array(crossing.centre, dtype=float)
     pull = (b - a) + TIGHTEN_EXTRA_PX
     plans = []

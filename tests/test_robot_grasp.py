@@ -231,8 +231,11 @@ def test_r1_tighten_pulls_a_leg_away_from_the_crossing_by_the_loop_length(over_f
     (m,) = moves_of(scene, "R1")
     crossing = scene.crossings[m.crossings[0]]
     a, b = sorted((crossing.over.arc_length, crossing.under.arc_length))
-    assert b - a > robot.grasp.TIGHTEN_MAX_LOOP_PX and plan_r1_tighten(scene, m) == []  # too long a loop
-    monkeypatch.setattr(robot.grasp, "TIGHTEN_MAX_LOOP_PX", 1.1 * (b - a))
+    assert math.isinf(robot.grasp.TIGHTEN_MAX_LOOP_PX)  # no limit by default
+    monkeypatch.setattr(robot.grasp, "TIGHTEN_MAX_LOOP_PX", 0.9 * (b - a))
+    with pytest.raises(GraspError, match="too long to pull tight"):  # a loop longer than the limit
+        plan_r1_tighten(scene, m)
+    monkeypatch.setattr(robot.grasp, "TIGHTEN_MAX_LOOP_PX", math.inf)
     legs = plan_r1_tighten(scene, m)
     assert [p.arc_length for p in legs] == pytest.approx([a - TIGHTEN_GRASP_PX, b + TIGHTEN_GRASP_PX])
     o = np.array(crossing.centre)
