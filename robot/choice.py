@@ -153,13 +153,18 @@ class Drag:
     rotation: None = None
     rule: str = "view-recovery"
 
-    def to_json(self) -> dict[str, Any]:
-        """A JSON-ready dict (the step record's ``grasp``)."""
-        purpose = {
+    @property
+    def purpose(self) -> str:
+        """Where the carry takes the rope, in words (by :attr:`rule`)."""
+        return {
             "view-recovery": "back into view",
             "reach-recovery": "back into the arm's reach",
             "room-recovery": "toward the middle, away from the border",
         }.get(self.rule, self.rule)
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (the step record's ``grasp``)."""
+        purpose = self.purpose
         return {
             "rule": self.rule,
             "grasp_px": [round(float(v), 1) for v in self.grasp],

@@ -879,7 +879,8 @@ def _in_view_target(gplan: Any, camera: Any) -> Any:
 
 
 def _draw_drag(rgb: np.ndarray, drag: Any) -> np.ndarray:
-    """The camera image with a view recovery's grasp (a ring) and its pull (an arrow) marked."""
+    """The camera image with a recovery carry's grasp (a ring) and its pull (an arrow) marked, captioned with
+    its purpose (:attr:`robot.choice.Drag.purpose`)."""
     import cv2
 
     out = np.ascontiguousarray(rgb[..., :3]).copy()
@@ -887,7 +888,8 @@ def _draw_drag(rgb: np.ndarray, drag: Any) -> np.ndarray:
     t = tuple(int(round(v)) for v in drag.target)
     cv2.circle(out, g, 7, (255, 0, 255), 2, cv2.LINE_AA)
     cv2.arrowedLine(out, g, t, (40, 200, 40), 2, cv2.LINE_AA, tipLength=0.15)
-    cv2.putText(out, "back into view", (5, 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    caption = getattr(drag, "purpose", "back into view")
+    cv2.putText(out, caption, (5, 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
     return out
 
 

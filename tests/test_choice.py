@@ -292,7 +292,7 @@ def test_rope_near_the_border_is_carried_toward_the_middle_to_make_room():
         assert near[0] < 60  # in view, close to the border
         drags = room_recoveries(scene, world, mask=mask, lift=0.1, strand=0, near=near)
         assert drags and all(d.rule == "room-recovery" for d in drags)
-        w, h = scene.image_size
         for d in drags:
             assert d.target[0] > d.grasp[0] + 50  # toward the middle of the view
         assert "toward the middle" in drags[0].to_json()["summary"]
+        assert drags[0].purpose == "toward the middle, away from the border"
