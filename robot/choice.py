@@ -34,6 +34,7 @@ from robot.grasp import (
     GraspPlan,
     GraspRule,
     TablePlan,
+    end_passage,
     grasp_yaw,
     path_crossings,
     plan_grasp,
@@ -52,6 +53,7 @@ __all__ = [
     "MoveMemory",
     "ranked_moves",
     "pull_crossings",
+    "doubtful_pull",
     "view_recovery",
     "view_recoveries",
     "reach_recoveries",
@@ -61,10 +63,11 @@ __all__ = [
     "parse_costs",
 ]
 
-#: the move costs for this arm and rope, as measured (docs/untangling.md): end pulls first, then R2 (dearer
-#: than two end pulls), R1 last (the flip seldom removes its loop); the loop's default with the optimal strategy.
-#: With R1 pulled tight (``robot.loop.R1_MODE = "tighten"``) session 9 measured ``r1=1,r2=2.5``
-ARM_COSTS = "r1=4,r2=2.5"
+#: the move costs for this arm and rope, as measured (docs/untangling.md): an R1 pulled tight
+#: (``robot.loop.R1_MODE = "tighten"``) as cheap as an end pull, R2 dearer than two end pulls; the loop's default
+#: with the optimal strategy. With the R1 flip (``R1_MODE = "flip"``, which seldom removes its loop) sessions 4-8
+#: used ``r1=4,r2=2.5``
+ARM_COSTS = "r1=1,r2=2.5"
 #: how far (px) a view recovery draws the rope back toward the middle of the view
 RECOVERY_PULL_PX = 120.0
 #: where along the rope (px from the border) a view recovery grasps it, tried in this order
@@ -95,6 +98,12 @@ FAILURE_COST = 1.0
 #: diagrams with more crossings than this are not ranked (the plan's own first move is taken): a cheapest
 #: plan per candidate costs too much there, and so many crossings usually mean a misread frame
 RANK_MAX_CROSSINGS = 12
+#: among equally cheap first moves, those whose grasp construction made progress reliably come first
+#: (:attr:`Candidate.doubtful`): session 10 counted, over 430 end pulls in 4-6 crossing episodes, the tip carry
+#: removing 1.4 crossings a pull and the seed's ring pull of an end that passes under 1.1, while the ring pull of
+#: an end that passes over and every polyline-fallback pull removed 0.05-0.1, and an R1 pulled tight 0.1-0.4
+#: (docs/untangling.md); False turns the preference off
+PREFER_SURE = True
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
@@ -106,7 +115,8 @@ class Candidate:
     planned pull left after the view and reach limits; ``drag_px`` the rope the move moves (lower is easier);
     ``error`` why no grasp could be planned (then ``gplan`` and ``table`` are None); ``crossed`` the strands
     an end pull's path crosses (:func:`pull_crossings`); ``failures`` how often the same move made no
-    progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``)."""
+    progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``); ``doubtful``
+    whether its grasp is by a construction that did not make progress reliably (:func:`doubtful_pull`)."""
 
     move: AbstractMove
     plan_cost: float
@@ -118,12 +128,15 @@ class Candidate:
     error: str | None = None
     crossed: int = 0
     failures: int = 0
+    doubtful: bool = False
 
     def sort_key(self) -> tuple[float, ...]:
         """The cheapest plan first, a move that failed here counting :data:`FAILURE_COST` dearer for each
-        time, then a plannable grasp, in reach, the least :attr:`effort`."""
+        time, then (with :data:`PREFER_SURE`) one whose grasp is not :attr:`doubtful`, a plannable grasp, in
+        reach, the least :attr:`effort`."""
         return (
             round(self.plan_cost + FAILURE_COST * self.failures, 6),
+            float(PREFER_SURE and self.doubtful),
             float(self.error is not None),
             float(not self.in_reach),
             self.effort,
@@ -407,8 +420,31 @@ def ranked_moves(
                 crossed = pull_crossings(scene, gplan, move.end[1])
         elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
             drag += 2 * math.pi * gplan.construction.circle[2]
-        out.append(Candidate(step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures))
+        doubt = doubtful_pull(scene, move, gplan)
+        out.append(
+            Candidate(
+                step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures, doubtful=doubt
+            )
+        )
     return sorted(out, key=Candidate.sort_key)
+
+
+def doubtful_pull(scene: Scene, move: Any, gplan: GraspPlan) -> bool:
+    """Whether ``gplan`` is a grasp by a construction that did not make progress reliably (:data:`PREFER_SURE`):
+    the seed's ring pull of an end that passes over at its crossing, any polyline-fallback end pull, and an R1
+    (pulled tight it removed 0.1-0.4 crossings a move). The tip carry, the ring pull of an end that passes
+    under and R2 (the seed's bisector drag) are sure."""
+    if move.kind is MoveKind.R1:
+        return True
+    if move.kind is not MoveKind.END or move.end is None:
+        return False
+    if gplan.rule is GraspRule.TIP_CARRY:
+        return False
+    if gplan.rule is not GraspRule.SEED_RING:
+        return True
+    strand, side = move.end
+    crossing = scene.crossings[move.crossings[0]]
+    return end_passage(scene, strand, side, move.crossings[0]) is crossing.over
 
 
 def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> Drag | None:

@@ -87,6 +87,7 @@ __all__ = [
     "plan_tip_carry",
     "plan_r1_tighten",
     "path_crossings",
+    "end_passage",
     "samples_along",
     "grasp_yaw",
     "table_points",
@@ -489,7 +490,7 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     label = move.crossings[0]
     rope = scene.ropes[strand]
     crossing = scene.crossings[label]
-    own = _end_passage(scene, strand, side, label)
+    own = end_passage(scene, strand, side, label)
     if own is not crossing.over:
         return None
     other = crossing.under
@@ -590,7 +591,7 @@ def plan_r1_tighten(scene: Scene, move: _MoveLike) -> list[GraspPlan]:
     return plans
 
 
-def _end_passage(scene: Scene, strand: int, side: str, label: int) -> Any:
+def end_passage(scene: Scene, strand: int, side: str, label: int) -> Any:
     """Rope ``strand``'s passage through crossing ``label`` nearest its end ``side`` ("head" or "tail")."""
     rope = scene.ropes[strand]
     crossing = scene.crossings[label]

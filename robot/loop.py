@@ -162,15 +162,58 @@ class OraclePerceiver:
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
         return scene_from_world(world), None
 
-    def watch(self, world: Any, predicted: Diagram) -> bool:
+    def watch(self, world: Any, predicted: Diagram, end: tuple[int, int] | None = None) -> bool:
         """Whether the ropes, seen now (mid-carry: the held rope is seen where it hangs), already lie as
-        ``predicted`` or have fewer crossings than it. A perceiver without this method does not watch
-        carries (the vision pipeline: the arm hides the rope from the overhead camera while it pulls)."""
+        ``predicted`` or have fewer crossings than it, and, for an end pull, the pulled ``end`` (a world rope
+        and its first or last joint, :func:`world_end`) lies at least :data:`WATCH_END_CLEAR_PX` of rope
+        from any crossing, so that the next move finds a tail to grasp. A perceiver without this method does
+        not watch carries (the vision pipeline: the arm hides the rope from the overhead camera while it pulls)."""
         try:
             now = scene_from_world(world).diagram
         except PerceptionFailure:
             return False
-        return len(now) < len(predicted) or same_diagram(now, predicted)
+        if not (len(now) < len(predicted) or same_diagram(now, predicted)):
+            return False
+        if end is None or WATCH_END_CLEAR_PX <= 0:
+            return True
+        return end_clearance(world, end) >= WATCH_END_CLEAR_PX * world.camera.metres_per_pixel(0.0)
+
+
+def world_end(world: Any, scene: Scene, end: tuple[int, str]) -> tuple[int, int]:
+    """The world rope and joint (0 or -1) of a scene's rope end (``end``: strand, "head" or "tail"): the rope
+    end whose image point lies nearest the strand's end point."""
+    strand, side = end
+    line = scene.ropes[strand].polyline
+    p = line[0, :2] if side == "head" else line[-1, :2]
+    best, found = math.inf, (0, 0)
+    for r, rope in enumerate(world.ropes):
+        uv = world.camera.pixel_from_table(rope.points())
+        for k in (0, -1):
+            d = float(np.hypot(*(uv[k, :2] - p)))
+            if d < best:
+                best, found = d, (r, k)
+    return found
+
+
+def end_clearance(world: Any, end: tuple[int, int]) -> float:
+    """How much rope (m, seen from above) lies between a world rope's end (rope, joint 0 or -1) and its first
+    crossing with any rope; the whole rope's length when it crosses nothing."""
+    from knotcore.layout import find_intersections
+
+    lines = [rope.points()[:, :2] for rope in world.ropes]
+    r, k = end
+    seg = np.hypot(*np.diff(lines[r], axis=0).T)
+    along = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(along[-1])
+    arcs = [
+        float(along[p.segment] + p.t * seg[p.segment])
+        for a, b, _ in find_intersections(lines)
+        for p in (a, b)
+        if p.strand == r
+    ]
+    if not arcs:
+        return total
+    return min(arcs) if k == 0 else total - max(arcs)
 
 
 def sim_weights() -> Path | None:
@@ -320,24 +363,30 @@ VIEW_MARGIN_PX = 50.0
 LIFT = paths.LIFT
 #: how the loop removes an R1 loop (``r1`` of :func:`run_episode`): ``"flip"`` carries the loop's tip over its
 #: crossing; ``"tighten"`` pulls a leg so that the loop shrinks and turns over (:func:`robot.grasp.plan_r1_tighten`,
-#: the flip where no leg is long enough); ``"turn"`` is the seed's lift-and-turn (needs a rope with torsion)
-R1_MODE = "flip"
+#: the flip where no leg is long enough; the default since session 10, docs/untangling.md); ``"turn"`` is the
+#: seed's lift-and-turn (needs a rope with torsion)
+R1_MODE = "tighten"
 #: with :data:`WATCH_PULLS`, pulls are watched where the perceiver can watch them (the oracle:
 #: :meth:`OraclePerceiver.watch`): the carry stops this far (m) after the rope first lies as the move predicts
 #: (its diagram, or fewer crossings) instead of running the whole planned pull on
 WATCH_MARGIN_M = 0.04
-#: True: pulls are watched. Off by default, as are :data:`ROOM_KEPT`, :data:`REMEMBER_FAILURES` and R1 pulled
-#: tight: with all four (session 9, docs/untangling.md) the loop untangled more of the benchmark's tangles but
-#: not the default scene of ``make demo``
+#: ... and, for an end pull, not before the pulled end lies this much rope (px) from any crossing
+#: (:func:`end_clearance`): an end stopped just through its crossing leaves the next pull no tail to take
+#: (the default scene of ``make demo``, session 10); 0 turns this off
+WATCH_END_CLEAR_PX = 100.0
+#: True: pulls are watched. Off by default: with it the loop did not untangle the default scene of ``make demo``
+#: (an end stopped just through its crossing), and without it, once equally cheap moves rank by how sure their
+#: grasp is (``robot.choice.PREFER_SURE``), the loop untangled as many of the benchmark's tangles (session 10)
 WATCH_PULLS = False
 #: when the best move keeps less than this fraction of its pull (the view border or the arm's reach cut it),
 #: the loop first carries the rope there toward the middle of the view (:func:`robot.choice.room_recoveries`,
-#: move kind ``ROOM``); 0 turns this off
+#: move kind ``ROOM``); 0, the default, turns this off: at 0.5 the 22 room carries of 18 episodes at 4-6
+#: crossings added 0.45 crossings each on average, and one turned a one-crossing loop into three (session 10)
 ROOM_KEPT = 0.0
 #: True: the loop remembers, per diagram seen, the moves that made no progress from it (no fewer crossings, or
 #: a rope dragged out of view) and counts them dearer when it sees that diagram again
 #: (:func:`robot.choice.ranked_moves`' ``failed``); False turns the memory off
-REMEMBER_FAILURES = False
+REMEMBER_FAILURES = True
 
 
 def flip_target(
@@ -791,7 +840,8 @@ def run_episode(
         watch = None
         carry = move.kind is MoveKind.END or (move.kind is MoveKind.R1 and table.rotation is None)
         if WATCH_PULLS and carry and hasattr(perceiver, "watch"):
-            watch = functools.partial(perceiver.watch, world, step.result)
+            pulled = world_end(world, scene, move.end) if move.kind is MoveKind.END and move.end else None
+            watch = functools.partial(perceiver.watch, world, step.result, **({"end": pulled} if pulled else {}))
         try:
             cut = _execute(
                 world, move.kind, table, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion, watch=watch

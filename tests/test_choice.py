@@ -2,6 +2,7 @@
 and drawing a rope back into the camera's view."""
 
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -296,3 +297,35 @@ def test_rope_near_the_border_is_carried_toward_the_middle_to_make_room():
             assert d.target[0] > d.grasp[0] + 50  # toward the middle of the view
         assert "toward the middle" in drags[0].to_json()["summary"]
         assert drags[0].purpose == "toward the middle, away from the border"
+
+
+def test_end_pulls_by_constructions_that_seldom_made_progress_are_doubtful():
+    from robot.choice import doubtful_pull
+    from robot.grasp import GraspRule, plan_tip_carry
+
+    # rope 1's head end passes under rope 2: the seed's ring pull slides it out; not doubtful
+    under, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    pull = [m for m in find_moves(under.diagram, ["END"]) if m.end == (0, "head")][0]
+    assert gplan.rule is GraspRule.SEED_RING and not doubtful_pull(under, pull, gplan)
+    # the same end passing over: the ring pull is doubtful, the tip carry is not
+    over, ring = _end_plan([[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]])
+    pull = [m for m in find_moves(over.diagram, ["END"]) if m.end == (0, "head")][0]
+    assert ring.rule is GraspRule.SEED_RING and doubtful_pull(over, pull, ring)
+    tip = plan_tip_carry(over, pull)
+    assert tip is not None and not doubtful_pull(over, pull, tip)
+    # a polyline-fallback pull is doubtful, and so is an R1; an R2 is not
+    fallback = replace(gplan, rule=GraspRule.POLYLINE_FALLBACK)
+    assert doubtful_pull(under, [m for m in find_moves(under.diagram, ["END"]) if m.end == (0, "head")][0], fallback)
+    assert doubtful_pull(under, SimpleNamespace(kind=MoveKind.R1, end=None), fallback)
+    assert not doubtful_pull(under, SimpleNamespace(kind=MoveKind.R2, end=None), fallback)
+
+
+def test_equally_cheap_moves_rank_a_doubtful_end_pull_after_a_sure_one(monkeypatch):
+    scene, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    step = SimpleNamespace(kind=MoveKind.END)
+    doubtful = Candidate(step, 2.0, gplan, None, True, 1.0, 10.0, doubtful=True)
+    sure = Candidate(step, 2.0, gplan, None, True, 1.0, 300.0)
+    dearer = Candidate(step, 3.0, gplan, None, True, 1.0, 1.0)
+    assert sorted([dearer, doubtful, sure], key=Candidate.sort_key) == [sure, doubtful, dearer]
+    monkeypatch.setattr(choice, "PREFER_SURE", False)
+    assert sorted([dearer, doubtful, sure], key=Candidate.sort_key) == [doubtful, sure, dearer]

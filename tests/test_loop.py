@@ -240,6 +240,32 @@ def test_the_oracle_watches_whether_the_rope_lies_as_predicted():
         assert world_crossings(world) == 1
 
 
+def test_a_watched_end_pull_is_done_only_once_the_end_lies_clear_of_every_crossing(monkeypatch):
+    from robot import loop
+    from robot.loop import OraclePerceiver, end_clearance, scene_from_world, world_end
+    from robot.sim.world import World
+
+    with World(seed=1, arm=False) as world:
+        _crossing_ropes(world)  # rope 1 crosses rope 2 0.2 m from its first joint, 0.1 m from its last
+        assert end_clearance(world, (0, 0)) == pytest.approx(0.2, abs=0.01)
+        assert end_clearance(world, (0, -1)) == pytest.approx(0.1, abs=0.01)
+        assert end_clearance(world, (1, 0)) == pytest.approx(0.1, abs=0.01)
+        scene = scene_from_world(world)
+        for strand, rope in enumerate(scene.ropes):  # each end the camera sees is a world rope's end
+            for side, point in (("head", rope.polyline[0]), ("tail", rope.polyline[-1])):
+                r, k = world_end(world, scene, (strand, side))
+                uv = world.camera.pixel_from_table(world.ropes[r].points()[[k]])[0]
+                assert np.hypot(*(uv[:2] - point[:2])) < 2.0
+        seen = scene.diagram
+        monkeypatch.setattr(loop, "WATCH_END_CLEAR_PX", 0.15 / world.camera.metres_per_pixel(0.0))
+        oracle = OraclePerceiver()
+        assert oracle.watch(world, seen, end=(0, 0))  # 0.2 m of rope before the crossing
+        assert not oracle.watch(world, seen, end=(0, -1))  # only 0.1 m: pull on
+        assert not oracle.watch(world, parse("-"), end=(0, 0))  # and never before the rope lies as predicted
+        monkeypatch.setattr(loop, "WATCH_END_CLEAR_PX", 0.0)
+        assert oracle.watch(world, seen, end=(0, -1))
+
+
 def test_world_crossings_counts_rope_out_of_the_cameras_view_too():
     from robot.loop import scene_from_world
     from robot.sim.rope import RopeSpec
