@@ -99,9 +99,9 @@ FAILURE_COST = 1.0
 #: plan per candidate costs too much there, and so many crossings usually mean a misread frame
 RANK_MAX_CROSSINGS = 12
 #: among equally cheap first moves, those whose grasp construction made progress reliably come first
-#: (:attr:`Candidate.doubtful`): session 10 counted, over 430 end pulls in 4-6 crossing episodes, the tip carry
+#: (:attr:`Candidate.doubtful`): session 10 counted, over 409 end pulls in 4-6 crossing episodes, the tip carry
 #: removing 1.4 crossings a pull and the seed's ring pull of an end that passes under 1.1, while the ring pull of
-#: an end that passes over and every polyline-fallback pull removed 0.05-0.1, and an R1 pulled tight 0.1-0.4
+#: an end that passes over and every polyline-fallback pull removed 0.04-0.1, and an R1 pulled tight 0.1-0.4
 #: (docs/untangling.md); False turns the preference off
 PREFER_SURE = True
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)

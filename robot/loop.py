@@ -47,6 +47,8 @@ __all__ = [
     "Episode",
     "scene_from_world",
     "world_crossings",
+    "world_end",
+    "end_clearance",
     "same_diagram",
     "run_episode",
 ]
@@ -375,8 +377,9 @@ WATCH_MARGIN_M = 0.04
 #: (the default scene of ``make demo``, session 10); 0 turns this off
 WATCH_END_CLEAR_PX = 100.0
 #: True: pulls are watched. Off by default: with it the loop did not untangle the default scene of ``make demo``
-#: (an end stopped just through its crossing), and without it, once equally cheap moves rank by how sure their
-#: grasp is (``robot.choice.PREFER_SURE``), the loop untangled as many of the benchmark's tangles (session 10)
+#: (an end stopped just through its crossing); without it, and with equally cheap moves ranked by how sure their
+#: grasp is (``robot.choice.PREFER_SURE``), the loop untangled 25 of session 9's 36 benchmark tangles against 29
+#: with it and room to pull, and the demo scene (docs/untangling.md, session 10)
 WATCH_PULLS = False
 #: when the best move keeps less than this fraction of its pull (the view border or the arm's reach cut it),
 #: the loop first carries the rope there toward the middle of the view (:func:`robot.choice.room_recoveries`,
