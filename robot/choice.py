@@ -132,12 +132,12 @@ class Candidate:
 
     def sort_key(self) -> tuple[float, ...]:
         """The cheapest plan first, a move that failed here counting :data:`FAILURE_COST` dearer for each
-        time, then (with :data:`PREFER_SURE`) one whose grasp is not :attr:`doubtful`, a plannable grasp, in
-        reach, the least :attr:`effort`."""
+        time, then a plannable grasp, (with :data:`PREFER_SURE`) one that is not :attr:`doubtful`, in reach,
+        the least :attr:`effort`."""
         return (
             round(self.plan_cost + FAILURE_COST * self.failures, 6),
-            float(PREFER_SURE and self.doubtful),
             float(self.error is not None),
+            float(PREFER_SURE and self.doubtful),
             float(not self.in_reach),
             self.effort,
         )

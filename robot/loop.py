@@ -30,7 +30,7 @@ from knotcore.diagram import Diagram
 from knotcore.notation import format as format_code
 from knotcore.primitives import MoveKind
 from perception.encoding import canonical_order
-from perception.scene import Scene
+from perception.scene import Scene, arc_lengths
 from robot import iiwa, paths
 from robot.errors import JointLimitError, RobotError, UnreachableError
 
@@ -123,8 +123,13 @@ def world_crossings(world: Any) -> int:
     it (the simulation's ground truth, which a rope dragged partly out of view can hide from a camera)."""
     from knotcore.layout import find_intersections
 
-    lines = [rope.points()[:, :2] for rope in world.ropes]
+    lines = _top_view(world)
     return len(find_intersections(lines)) if lines else 0
+
+
+def _top_view(world: Any) -> list[np.ndarray]:
+    """Each rope's joints seen from straight above (table x, y), in or out of the camera's view."""
+    return [rope.points()[:, :2] for rope in world.ropes]
 
 
 def _true_crossings(world: Any, perceiver: Any, *, whole: bool = True) -> int:
@@ -202,13 +207,12 @@ def end_clearance(world: Any, end: tuple[int, int]) -> float:
     crossing with any rope; the whole rope's length when it crosses nothing."""
     from knotcore.layout import find_intersections
 
-    lines = [rope.points()[:, :2] for rope in world.ropes]
+    lines = _top_view(world)
     r, k = end
-    seg = np.hypot(*np.diff(lines[r], axis=0).T)
-    along = np.concatenate([[0.0], np.cumsum(seg)])
+    along = arc_lengths(lines[r])
     total = float(along[-1])
     arcs = [
-        float(along[p.segment] + p.t * seg[p.segment])
+        float(along[p.segment] + p.t * (along[p.segment + 1] - along[p.segment]))
         for a, b, _ in find_intersections(lines)
         for p in (a, b)
         if p.strand == r
