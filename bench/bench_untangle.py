@@ -140,14 +140,17 @@ def _mean(values: list[float]) -> float:
 
 
 def table(records: list[dict[str, Any]]) -> str:
-    """The markdown summary: one row per (ropes, crossings, strategy, perception)."""
+    """The markdown summary: one row per (ropes, crossings, strategy, perception). "in default budget" counts the
+    successes within :func:`robot.loop.step_budget` moves, for runs made with a larger ``--max-steps``."""
+    from robot.loop import step_budget
+
     groups: dict[tuple, list[dict[str, Any]]] = collections.defaultdict(list)
     for r in records:
         groups[(r["ropes"], r["crossings"], r["strategy"], r["perception"])].append(r)
     lines = [
         "| ropes | crossings | strategy | perception | episodes | success | moves / success | optimal | "
-        "mismatches / episode | stops (not success) | wall s / episode |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "mismatches / episode | stops (not success) | in default budget | wall s / episode |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for (ropes, crossings, strategy, perception), rs in sorted(groups.items()):
         made = [r for r in rs if r["stop"] != "tangle"]
@@ -159,9 +162,10 @@ def table(records: list[dict[str, Any]]) -> str:
         mism = _mean([r["mismatches"] for r in made])
         wall = _mean([r["wall_s"] for r in made])
         stop_text = ", ".join(f"{k} {v}" for k, v in stops.most_common()) or "-"
+        in_budget = sum(1 for r in ok if r["moves"] <= step_budget(r.get("optimal")))
         lines.append(
             f"| {ropes} | {crossings} | {strategy} | {perception} | {len(rs)} | {rate} | {moves:.2f} | {opt:.2f} | "
-            f"{mism:.2f} | {stop_text} | {wall:.0f} |"
+            f"{mism:.2f} | {stop_text} | {in_budget}/{len(made)} | {wall:.0f} |"
         )
     return "\n".join(lines)
 
@@ -197,6 +201,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--costs", default="arm", help="move costs: arm (robot.choice.ARM_COSTS), unit, or r1=4,r2=2")
     p.add_argument("--end-arc", type=float, default=None, help="end pull: x arc length (loop.end_target)")
     p.add_argument("--choose", choices=("geometry", "plan"), default=None, help="optimal: first move by")
+    p.add_argument(
+        "--max-steps", type=int, default=None, help="step budget (default robot.loop.step_budget: max(12, 3 x optimal))"
+    )
     p.add_argument("--set", action="append", default=[], metavar="MODULE.NAME=VALUE", help="set a module constant")
     p.add_argument("--table-only", action="store_true", help="print the table of the results file and stop")
     args = p.parse_args(argv)
@@ -207,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     options: dict[str, Any] = {}
-    for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose"):
+    for name in ("flip_beyond", "lift", "carry_speed", "costs", "end_arc", "choose", "max_steps"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)
     perceptions = [] if args.vision_only else ["oracle"]

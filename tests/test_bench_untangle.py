@@ -37,7 +37,31 @@ def test_the_table_counts_success_over_the_tangles_made(bench):
          "wall_s": 1.0},
     ]  # fmt: skip
     (row,) = bench.table(recs).splitlines()[2:]
-    assert row.startswith("| 1 | 3 | optimal | oracle | 3 | 1/2 (50%) | 4.00 | 2.00 | 5.50 | budget 1, tangle 1 |")
+    assert row.startswith(
+        "| 1 | 3 | optimal | oracle | 3 | 1/2 (50%) | 4.00 | 2.00 | 5.50 | budget 1, tangle 1 | 1/2 |"
+    )
+    # with a larger budget (--max-steps), a success after more than the default budget's 12 moves counts apart
+    late = {**recs[0], "moves": 13}
+    (row,) = bench.table([late, recs[1]]).splitlines()[2:]
+    assert "| 1/2 (50%) |" in row and "| budget 1 | 0/2 |" in row
+
+
+def test_a_step_budget_is_an_option_of_the_episode(bench, tmp_path, capsys):
+    import json
+
+    rec = {"ropes": 1, "crossings": 1, "strategy": "optimal", "perception": "oracle", "stop": "success",
+           "success": True, "moves": 1, "optimal": 1, "mismatches": 0, "wall_s": 5.0}  # fmt: skip
+    budget = {**_job(), "crossings": 1, "options": {"costs": "arm", "max_steps": 30}}
+    results = tmp_path / "r.jsonl"
+    results.write_text(
+        json.dumps({**rec, "key": bench.episode_key(budget)}) + "\n"
+        + json.dumps({**rec, "moves": 2, "key": bench.episode_key({**budget, "options": {"costs": "arm"}})}) + "\n"
+    )  # fmt: skip
+    args = ["--episodes", "1", "--one", "1", "--two", "none", "--strategies", "optimal", "--table-only"]
+    assert bench.main([*args, "--max-steps", "30", "--results", str(results)]) == 0
+    assert "| 1/1 (100%) | 1.00 |" in capsys.readouterr().out  # the run with the budget, not the other
+    assert bench.main([*args, "--results", str(results)]) == 0
+    assert "| 1/1 (100%) | 2.00 |" in capsys.readouterr().out
 
 
 def test_a_bad_setting_is_refused_with_its_name(bench, capsys):
