@@ -94,6 +94,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             if ep.steps[i].matched_prediction is False and ep.steps[i - 1].move is not None
         ],
         step_log=[_step_line(s) for s in ep.steps],  # what each step saw and did, one line each
+        choices=[s.choice for s in ep.steps],  # why each step's move ranked first (None: not ranked)
         wall_s=round(time.perf_counter() - t0, 2),
     )
     return rec

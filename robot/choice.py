@@ -54,6 +54,7 @@ __all__ = [
     "ranked_moves",
     "pull_crossings",
     "doubtful_pull",
+    "pull_doubt",
     "view_recovery",
     "view_recoveries",
     "reach_recoveries",
@@ -104,6 +105,14 @@ RANK_MAX_CROSSINGS = 12
 #: an end that passes over and every polyline-fallback pull removed 0.04-0.1, and an R1 pulled tight 0.1-0.4
 #: (docs/untangling.md); False turns the preference off
 PREFER_SURE = True
+#: ... a sure construction whose pull the view and reach limits cut below this fraction counts as doubtful (a
+#: ring pull cut to nothing at the border ranked first as sure in session 10)
+SURE_KEPT_MIN = 0.5
+#: ... and an R1 loop longer than this (px of rope between its two passages) pulled tight comes after every other
+#: doubtful move: in session 9's episodes pulls of such loops (120 px plus the extra 40) made progress 4 times in
+#: 16, shorter ones 10 times in 21, and every 1-3 crossing episode lost in session 10 pulled a loop of 200-330 px
+#: tight
+LONG_LOOP_PX = 120.0
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
@@ -115,8 +124,9 @@ class Candidate:
     planned pull left after the view and reach limits; ``drag_px`` the rope the move moves (lower is easier);
     ``error`` why no grasp could be planned (then ``gplan`` and ``table`` are None); ``crossed`` the strands
     an end pull's path crosses (:func:`pull_crossings`); ``failures`` how often the same move made no
-    progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``); ``doubtful``
-    whether its grasp is by a construction that did not make progress reliably (:func:`doubtful_pull`)."""
+    progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``); ``doubt`` how
+    little its grasp can be trusted to make progress (:func:`pull_doubt`: 0 sure, 1 doubtful, 2 a long
+    tightening)."""
 
     move: AbstractMove
     plan_cost: float
@@ -128,19 +138,48 @@ class Candidate:
     error: str | None = None
     crossed: int = 0
     failures: int = 0
-    doubtful: bool = False
+    doubt: int = 0
+
+    @property
+    def doubtful(self) -> bool:
+        """Whether the grasp is not a sure one (:attr:`doubt` above 0)."""
+        return self.doubt > 0
 
     def sort_key(self) -> tuple[float, ...]:
         """The cheapest plan first, a move that failed here counting :data:`FAILURE_COST` dearer for each
-        time, then a plannable grasp, (with :data:`PREFER_SURE`) one that is not :attr:`doubtful`, in reach,
-        the least :attr:`effort`."""
+        time, then a plannable grasp, (with :data:`PREFER_SURE`) the least :attr:`doubt`, in reach, the least
+        :attr:`effort`."""
         return (
             round(self.plan_cost + FAILURE_COST * self.failures, 6),
             float(self.error is not None),
-            float(PREFER_SURE and self.doubtful),
+            float(self.doubt if PREFER_SURE else 0),
             float(not self.in_reach),
             self.effort,
         )
+
+    def to_json(self, scene: Scene | None = None) -> dict[str, Any]:
+        """Why this move ranked where it did, JSON-ready (a step record's ``choice``): the plan's cost, failures,
+        doubt, reach, the fraction of the pull kept, the rope moved and the effort; for an end pull with the
+        ``scene`` also whether its end passes over or under at its crossing and how much rope lies between them
+        (px: what the pull draws through)."""
+        out: dict[str, Any] = {
+            "plan_cost": round(self.plan_cost, 3),
+            "failures": self.failures,
+            "doubt": self.doubt,
+            "in_reach": self.in_reach,
+            "kept": round(self.kept, 3),
+            "drag_px": round(self.drag_px, 1) if math.isfinite(self.drag_px) else None,
+            "effort": round(self.effort, 1) if math.isfinite(self.effort) else None,
+        }
+        end = self.move.end
+        if scene is not None and self.move.kind is MoveKind.END and end is not None:
+            strand, side = end
+            label = self.move.crossings[0]
+            own = end_passage(scene, strand, side, label)
+            rope = scene.ropes[strand]
+            out["end_passes"] = "over" if own is scene.crossings[label].over else "under"
+            out["end_px"] = round(own.arc_length if side == "head" else rope.length - own.arc_length, 1)
+        return out
 
     @property
     def effort(self) -> float:
@@ -420,10 +459,10 @@ def ranked_moves(
                 crossed = pull_crossings(scene, gplan, move.end[1])
         elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
             drag += 2 * math.pi * gplan.construction.circle[2]
-        doubt = doubtful_pull(scene, move, gplan)
+        doubt = pull_doubt(scene, move, gplan, kept)
         out.append(
             Candidate(
-                step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures, doubtful=doubt
+                step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures, doubt=doubt
             )
         )
     return sorted(out, key=Candidate.sort_key)
@@ -445,6 +484,17 @@ def doubtful_pull(scene: Scene, move: Any, gplan: GraspPlan) -> bool:
     strand, side = move.end
     crossing = scene.crossings[move.crossings[0]]
     return end_passage(scene, strand, side, move.crossings[0]) is crossing.over
+
+
+def pull_doubt(scene: Scene, move: Any, gplan: GraspPlan, kept: float) -> int:
+    """How little a grasp can be trusted to make progress, for :data:`PREFER_SURE`: 0 for a sure construction
+    (:func:`doubtful_pull`) that keeps at least :data:`SURE_KEPT_MIN` of its pull, 2 for an R1 pulled tight whose
+    loop is longer than :data:`LONG_LOOP_PX`, 1 for every other grasp."""
+    if move.kind is MoveKind.R1 and gplan.rule is GraspRule.R1_TIGHTEN:
+        crossing = scene.crossings[move.crossings[0]]
+        if abs(crossing.over.arc_length - crossing.under.arc_length) > LONG_LOOP_PX:
+            return 2
+    return int(doubtful_pull(scene, move, gplan) or kept < SURE_KEPT_MIN)
 
 
 def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> Drag | None:

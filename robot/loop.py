@@ -286,7 +286,8 @@ class VisionPerceiver:
 
 @dataclass
 class StepRecord:
-    """What one step saw, chose and did."""
+    """What one step saw, chose and did; ``choice`` is why the move ranked first for the arm
+    (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken)."""
 
     index: int
     observed: str
@@ -299,6 +300,7 @@ class StepRecord:
     error: str | None = None
     mismatch: str | None = None
     note: str | None = None
+    choice: dict[str, Any] | None = None
     wall_s: float = 0.0
 
 
@@ -796,6 +798,7 @@ def run_episode(
                 except (UnreachableError, JointLimitError):
                     continue
                 chosen, step = cand, cand.move
+                record.choice = cand.to_json(scene)
                 break
         if chosen is None and wanted is not None and wanted.gplan is not None and reaches < recoveries:
             # every grasp is out of the arm's reach: bring the rope of the best one back into reach first
@@ -821,6 +824,7 @@ def run_episode(
                 predicted = None
                 rooms += 1
                 note = f"make room: the pull would keep {chosen.kept:.0%} of its length"
+                record.choice = None  # this step is the carry, not the move
                 if recover("ROOM", note, drag, motion, record, frame, scene, t0):
                     break
                 index += 1

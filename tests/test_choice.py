@@ -16,6 +16,7 @@ from robot import choice
 from robot.choice import Candidate, _clearest_end_pull, first_moves, pull_crossings
 from robot.grasp import plan_grasp
 from robot.loop import VIEW_MARGIN_PX, _in_view_target, end_target
+from tests.grasp_scenes import loop_scene
 
 
 def test_first_moves_are_those_of_the_cheapest_plans():
@@ -323,9 +324,47 @@ def test_end_pulls_by_constructions_that_seldom_made_progress_are_doubtful():
 def test_equally_cheap_moves_rank_a_doubtful_end_pull_after_a_sure_one(monkeypatch):
     scene, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
     step = SimpleNamespace(kind=MoveKind.END)
-    doubtful = Candidate(step, 2.0, gplan, None, True, 1.0, 10.0, doubtful=True)
+    doubtful = Candidate(step, 2.0, gplan, None, True, 1.0, 10.0, doubt=1)
     sure = Candidate(step, 2.0, gplan, None, True, 1.0, 300.0)
     dearer = Candidate(step, 3.0, gplan, None, True, 1.0, 1.0)
     assert sorted([dearer, doubtful, sure], key=Candidate.sort_key) == [sure, doubtful, dearer]
+    long_loop = Candidate(step, 2.0, gplan, None, True, 1.0, 1.0, doubt=2)
+    assert doubtful.doubtful and long_loop.doubtful and not sure.doubtful
+    assert sorted([long_loop, dearer, doubtful, sure], key=Candidate.sort_key) == [sure, doubtful, long_loop, dearer]
     monkeypatch.setattr(choice, "PREFER_SURE", False)
     assert sorted([dearer, doubtful, sure], key=Candidate.sort_key) == [doubtful, sure, dearer]
+
+
+def test_a_sure_pull_cut_short_is_doubtful_and_a_long_tightening_more_so(monkeypatch):
+    from robot.choice import pull_doubt
+    from robot.grasp import plan_r1_tighten
+
+    under, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    pull = [m for m in find_moves(under.diagram, ["END"]) if m.end == (0, "head")][0]
+    assert pull_doubt(under, pull, gplan, 1.0) == 0
+    assert pull_doubt(under, pull, gplan, choice.SURE_KEPT_MIN) == 0
+    assert pull_doubt(under, pull, gplan, choice.SURE_KEPT_MIN - 0.01) == 1  # the border cut most of it off
+    scene = loop_scene()
+    r1 = [m for m in find_moves(scene.diagram, ["R1"]) if not m.inverse][0]
+    tight = plan_r1_tighten(scene, r1)[0]
+    crossing = scene.crossings[r1.crossings[0]]
+    loop = abs(crossing.over.arc_length - crossing.under.arc_length)
+    monkeypatch.setattr(choice, "LONG_LOOP_PX", loop + 1.0)
+    assert pull_doubt(scene, r1, tight, 1.0) == 1
+    monkeypatch.setattr(choice, "LONG_LOOP_PX", loop - 1.0)
+    assert pull_doubt(scene, r1, tight, 1.0) == 2
+
+
+def test_a_candidate_says_why_it_ranked_where_it_did():
+    from moves.abstract import AbstractMove
+
+    # rope 1's head runs from x=200 to the crossing with rope 2 at x=300, passing under it: 100 px drawn through
+    scene, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    pull = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
+    cand = Candidate(AbstractMove.from_move(pull), 1.0, gplan, None, True, 0.5, 150.0, failures=1, doubt=1)
+    out = cand.to_json(scene)
+    assert out["end_passes"] == "under" and out["end_px"] == pytest.approx(100.0, abs=1.0)
+    assert (out["plan_cost"], out["failures"], out["doubt"], out["kept"], out["drag_px"]) == (1.0, 1, 1, 0.5, 150.0)
+    assert out["effort"] == pytest.approx(cand.effort, abs=0.1) and out["effort"] > 150.0  # half the pull was cut
+    assert "end_passes" not in cand.to_json()  # without the scene: no end geometry
+    assert Candidate(AbstractMove.from_move(pull), 1.0, error="no grasp").to_json()["effort"] is None

@@ -117,6 +117,10 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
     from robot.loop import LIFT
 
     assert report["steps"][0]["grasp"]["lift_m"] == LIFT  # the height the loop carried it at
+    choice = report["steps"][0]["choice"]  # why the move ranked first
+    assert choice["doubt"] in (0, 1, 2) and 0.0 <= choice["kept"] <= 1.0 and choice["plan_cost"] >= 1.0
+    if report["steps"][0]["move"]["kind"] == "END":
+        assert choice["end_passes"] in ("over", "under") and choice["end_px"] > 0
     assert report["stop"] == "success" and report["max_steps"] == 12
     assert (tmp_path / "summary.gif").exists() and (tmp_path / "step-00.png").exists()
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
