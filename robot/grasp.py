@@ -118,7 +118,13 @@ segment carried by its tip sweeps across too much of the table."""
 TIP_TURNS_DEG = (30.0, 45.0, 60.0, 15.0, 75.0)
 """``tip-carry``: the carry's direction from the crossing, this far (degrees, either side) from the rope's
 own way on past the crossing (which the rest of the rope takes), in this order of preference."""
+TIP_NORMAL_TURNS_DEG: tuple[float, ...] = tuple(float(a) for a in range(0, 70, 5))
+"""``tip-carry``: after those, directions straight across the strand passed over (to the side the rope goes on),
+turned this far (degrees, either side; 0 is straight across), in this order: on 194 ends that pass over in random
+scenes (tests/grasp_scenes.py, 300 seeds) they let 61 be carried by the tip instead of 43 (session 11)."""
 TIP_ACROSS_MIN = 0.35
+"""``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
+angle to that strand), so that the tip lands well beyond it."""
 #: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
 TIGHTEN_GRASP_PX = RING_RADIUS_PX
 #: ... and the pull is the loop's arc length plus this much (px)
@@ -127,8 +133,6 @@ TIGHTEN_EXTRA_PX = 40.0
 #: loop's episodes (session 9) tightening made progress 10 times in 21 with pulls up to 160 px and 4 times in 16
 #: with longer ones, but with a 120 px limit whole episodes at 4-6 crossings came out worse (7 of 18, against 11)
 TIGHTEN_MAX_LOOP_PX = math.inf
-"""``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
-angle to that strand), so that the tip lands well beyond it."""
 
 Point = tuple[float, float]
 
@@ -510,10 +514,12 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     skip = [(strand, *end_arc), (other.strand, other.arc_length - across, other.arc_length + across)]
     (width, height) = scene.image_size
     reach = length + TIP_BEYOND_PX
-    for turn in TIP_TURNS_DEG:
-        for sign in (1.0, -1.0):
+    # the rope's own way on past the crossing, turned; then straight across the strand passed over, turned
+    ways = [(t, turn) for turn in TIP_TURNS_DEG] + [(beyond * n, turn) for turn in TIP_NORMAL_TURNS_DEG]
+    for way, turn in ways:
+        for sign in (1.0, -1.0) if turn else (1.0,):
             a = math.radians(sign * turn)
-            u = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ t
+            u = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ way
             if beyond * float(u @ n) < TIP_ACROSS_MIN:  # not well beyond the strand passed over
                 continue
             target = c + reach * u

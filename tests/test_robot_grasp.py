@@ -422,6 +422,28 @@ def test_no_tip_carry_under_a_strand_along_a_long_end_or_across_other_rope():
     assert plan_tip_carry(walled, pull) is None
 
 
+def test_where_no_turn_of_the_ropes_own_way_is_clear_the_tip_is_carried_straight_across(monkeypatch):
+    from robot import grasp
+    from robot.grasp import TIP_BEYOND_PX, plan_tip_carry
+
+    # rope 1's head end passes over rope 2 (x = 300); with no turn of its own way to try, only the directions
+    # across rope 2 are left: square across it lands on rope 1 itself, 5 deg off within two widths of it, 10 deg
+    # off is clear (the end segment's length and a little from the crossing)
+    scene, pull = _head_pull([[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]]])
+    monkeypatch.setattr(grasp, "TIP_TURNS_DEG", ())
+    plan = plan_tip_carry(scene, pull)
+    reach = np.subtract(plan.target, scene.crossings[1].centre)
+    assert np.hypot(*reach) == pytest.approx(100 + TIP_BEYOND_PX)
+    assert math.degrees(abs(math.atan2(reach[1], reach[0]))) == pytest.approx(10.0, abs=0.01)
+    assert reach[1] > 0  # turned toward +y first
+    # a third rope lying beside rope 1 on that side, from x = 380 on: the carry turns to the other side
+    scene, pull = _head_pull(
+        [[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]], [[380, 182, 0], [600, 182, 0]]]
+    )
+    plan = plan_tip_carry(scene, pull)
+    assert plan is not None and plan.target[0] > 300 and plan.target[1] < 160
+
+
 def test_no_tip_carry_around_or_in_and_out_of_the_strand_passed_over():
     from robot.grasp import path_crossings, plan_tip_carry
 
