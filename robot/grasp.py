@@ -485,9 +485,9 @@ def path_crossings(
 def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGIN_PX) -> GraspPlan | None:
     """The ``tip-carry`` end pull (module docstring), or None where it does not apply: the end passes under
     at its crossing, the end segment is longer than :data:`TIP_MAX_PX`, or every direction tried
-    (:data:`TIP_TURNS_DEG`) carries the tip across rope other than the strand it passes over (and the end
-    segment itself), across that strand other than once near the crossing, lands it within two widths of
-    rope, or leaves the image (``margin`` px inside it)."""
+    (:data:`TIP_TURNS_DEG`, then :data:`TIP_NORMAL_TURNS_DEG`) carries the tip across rope other than the strand
+    it passes over (and the end segment itself), across that strand other than once near the crossing, lands it
+    within two widths of rope, or leaves the image (``margin`` px inside it)."""
     if move.kind is not MoveKind.END or move.end is None:
         return None
     strand, side = move.end
