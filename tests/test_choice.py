@@ -15,7 +15,7 @@ from perception.scene import Scene
 from robot import choice
 from robot.choice import Candidate, _clearest_end_pull, first_moves, pull_crossings
 from robot.grasp import plan_grasp
-from robot.loop import VIEW_MARGIN_PX, _in_view_target, end_target
+from robot.loop import _in_view_target, end_target
 from tests.grasp_scenes import loop_scene
 
 
@@ -109,9 +109,12 @@ def test_candidates_rank_by_plan_cost_then_reach_then_effort():
     assert ranked == [near, far, cut, out, failed, dear]
 
 
-def test_an_end_pull_cut_by_the_border_is_turned_to_keep_more_of_it():
+def test_an_end_pull_cut_by_the_border_is_turned_to_keep_more_of_it(monkeypatch):
+    from robot import loop
+
+    monkeypatch.setattr(loop, "VIEW_MARGIN_PX", 50.0)  # the view margin this scene was drawn for
     scene, gplan = _end_plan([[420, 160, 0], [630, 160, 0]], [[520, 60, 1], [520, 260, 1]])
-    assert gplan.target[0] > 640 - VIEW_MARGIN_PX  # the seed's pull runs to the right, out of the view
+    assert gplan.target[0] > 640 - loop.VIEW_MARGIN_PX  # the seed's pull runs to the right, out of the view
     camera = SimpleNamespace(width=640, height=320)
     world = SimpleNamespace(camera=camera)
     straight = _in_view_target(gplan, camera).pull_px
