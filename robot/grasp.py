@@ -118,10 +118,12 @@ segment carried by its tip sweeps across too much of the table."""
 TIP_TURNS_DEG = (30.0, 45.0, 60.0, 15.0, 75.0)
 """``tip-carry``: the carry's direction from the crossing, this far (degrees, either side) from the rope's
 own way on past the crossing (which the rest of the rope takes), in this order of preference."""
-TIP_NORMAL_TURNS_DEG: tuple[float, ...] = tuple(float(a) for a in range(0, 70, 5))
+TIP_NORMAL_TURNS_DEG: tuple[float, ...] = ()
 """``tip-carry``: after those, directions straight across the strand passed over (to the side the rope goes on),
-turned this far (degrees, either side; 0 is straight across), in this order: on 194 ends that pass over in random
-scenes (tests/grasp_scenes.py, 300 seeds) they let 61 be carried by the tip instead of 43 (session 11)."""
+turned this far (degrees, either side; 0 is straight across), in this order. Off by default: ``0, 5, ..., 65``
+let 61 of 194 ends that pass over in random scenes (tests/grasp_scenes.py, 300 seeds) be carried by the tip
+instead of 43, but with the view margin at 20 px as well the loop untangled 3 of the first 8 tangles of 4-6
+crossings against 6 (docs/untangling.md, session 11)."""
 TIP_ACROSS_MIN = 0.35
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""

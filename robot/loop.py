@@ -361,10 +361,11 @@ def _grasp_json(plan: Any, table: Any) -> dict[str, Any]:
 FLIP_BEYOND = 0.6
 #: R1 flip: the tip is put down at least this far (px) past the crossing (a small loop must still turn over)
 FLIP_MIN_PX = 50.0
-#: targets are kept this far (px) inside the image border, so that a carried rope stays in view. 50 px until
-#: session 11, which cut the pulls of tangles near the border to a fraction; at 20 px 17 of 18 tangles of 1-3
-#: crossings were untangled against 15 (docs/untangling.md, session 11)
-VIEW_MARGIN_PX = 20.0
+#: targets are kept this far (px) inside the image border, so that a carried rope stays in view. This cuts the
+#: pulls of a tangle near the border to a fraction: at 20 px 17 of 18 tangles of 1-3 crossings were untangled
+#: against 15, but with the tip carry's square-across directions as well 3 of the first 8 of 4-6 crossings
+#: against 6 (docs/untangling.md, session 11), so it stays at 50 px
+VIEW_MARGIN_PX = 50.0
 #: how high (m above the rope) the hand carries what it grasps: the seed's 100 mm (``paths.LIFT``). Lower carries
 #: lay less of the rope hanging from the hand over other strands: single end pulls on 3-6 crossing tangles
 #: carried at 30 mm removed crossings 31 times in 40 and added them once, at 100 mm 27 and 7 (docs/untangling.md,

@@ -431,6 +431,8 @@ def test_where_no_turn_of_the_ropes_own_way_is_clear_the_tip_is_carried_straight
     # off is clear (the end segment's length and a little from the crossing)
     scene, pull = _head_pull([[[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]]])
     monkeypatch.setattr(grasp, "TIP_TURNS_DEG", ())
+    assert plan_tip_carry(scene, pull) is None  # off by default: no direction left
+    monkeypatch.setattr(grasp, "TIP_NORMAL_TURNS_DEG", tuple(float(a) for a in range(0, 70, 5)))
     plan = plan_tip_carry(scene, pull)
     reach = np.subtract(plan.target, scene.crossings[1].centre)
     assert np.hypot(*reach) == pytest.approx(100 + TIP_BEYOND_PX)
