@@ -109,10 +109,11 @@ PREFER_SURE = True
 #: ring pull cut to nothing at the border ranked first as sure in session 10)
 SURE_KEPT_MIN = 0.5
 #: ... and an R1 loop longer than this (px of rope between its two passages) pulled tight comes after every other
-#: doubtful move: in session 9's episodes pulls of such loops (120 px plus the extra 40) made progress 4 times in
-#: 16, shorter ones 10 times in 21, and every 1-3 crossing episode lost in session 10 pulled a loop of 200-330 px
-#: tight
-LONG_LOOP_PX = 120.0
+#: doubtful move. No limit by default: at 120 px (session 11) a one-crossing kink whose 163 px loop session 10's
+#: loop pulled tight at once was instead pulled by its ends, by the polyline fallback, until the budget ran out;
+#: in session 9's episodes pulls of such loops made progress 4 times in 16, but the fallback pulls they would
+#: give way to removed fewer crossings still (docs/untangling.md)
+LONG_LOOP_PX = math.inf
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
