@@ -266,7 +266,7 @@ def grasp_for(
     from robot import loop
 
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
-    tip = plan_tip_carry(scene, move, margin=loop.VIEW_MARGIN_PX) if TIP_CARRIES else None
+    tip = plan_tip_carry(scene, move, margin=loop.TIP_VIEW_MARGIN_PX) if TIP_CARRIES else None
     tightened = None
     if r1 == "tighten" and move.kind is MoveKind.R1:  # the leg with most of its pull in view; no leg: the flip
         legs = plan_r1_tighten(scene, move)
@@ -283,7 +283,7 @@ def grasp_for(
         planned = gplan.pull_px
     if seed_end:
         gplan = _clearest_end_pull(scene, gplan, world, move.end[1])
-    gplan = loop._in_view_target(gplan, world.camera)
+    gplan = loop._in_view_target(gplan, world.camera, margin=loop.TIP_VIEW_MARGIN_PX if tip is not None else None)
     table = gplan.to_table(world.camera)
     target, kept = loop.reachable_target(world, table.grasp_xy, table.target_xy, height=lift + diameter / 2)
     if kept < 1.0 and (table.rotation is None or r1 in ("flip", "tighten")):

@@ -366,6 +366,11 @@ FLIP_MIN_PX = 50.0
 #: against 15, but with the tip carry's square-across directions as well 3 of the first 8 of 4-6 crossings
 #: against 6 (docs/untangling.md, session 11), so it stays at 50 px
 VIEW_MARGIN_PX = 50.0
+#: the same for a tip carry's target (``robot.grasp.plan_tip_carry``): the carried tip is laid there, with
+#: nothing dragged behind it toward the border, so it may land nearer. At 50 px the default scene of
+#: ``make demo`` lost its one tip carry (the end lay 105 px from its crossing, 48 px from the border below)
+#: to a fallback pull that made its one crossing three (session 12)
+TIP_VIEW_MARGIN_PX = 20.0
 #: how high (m above the rope) the hand carries what it grasps: the seed's 100 mm (``paths.LIFT``). Lower carries
 #: lay less of the rope hanging from the hand over other strands: single end pulls on 3-6 crossing tangles
 #: carried at 30 mm removed crossings 31 times in 40 and added them once, at 100 mm 27 and 7 (docs/untangling.md,
@@ -399,6 +404,18 @@ ROOM_KEPT = 0.0
 #: a rope dragged out of view) and counts them dearer when it sees that diagram again
 #: (:func:`robot.choice.ranked_moves`' ``failed``); False turns the memory off
 REMEMBER_FAILURES = True
+#: after every carry the loop lets the rope come to rest before it looks again: every link slower than
+#: SETTLE_SPEED (m/s) for SETTLE_HOLD (s), for at most SETTLE_MAX_S (s). At 10 mm/s for 0.25 s (until session
+#: 12) a link resting on a crossing slid 41 mm off it while the arm came from park to grasp it (14 s), and the
+#: grasp missed (the demo scene, step 1)
+SETTLE_SPEED = 0.002
+SETTLE_HOLD = 0.5
+SETTLE_MAX_S = 6.0
+
+
+def _settle(world: Any, max_seconds: float = SETTLE_MAX_S) -> Any:
+    """Let the ropes come to rest (:data:`SETTLE_SPEED`, :data:`SETTLE_HOLD`) for at most ``max_seconds``."""
+    return world.settle(max_seconds, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
 
 def flip_target(
@@ -562,7 +579,7 @@ def _let_go(world: Any) -> bool:
     try:
         world.release()
         world.park(seconds=1.5)
-        world.settle(2.0)
+        _settle(world)
     except RobotError:
         return False
     return True
@@ -689,7 +706,7 @@ def run_episode(
         picture = _draw_drag(frame.rgb, drag)
         try:
             _execute(world, "R2", drag, diameter, r1=r1, lift=lift, carry_speed=carry_speed, motion=motion)
-            world.settle(4.0)
+            _settle(world)
         except RobotError as e:
             record.error = f"execution failed: {e}"
             episode.failures.append(f"step {record.index}: {record.error}")
@@ -862,7 +879,7 @@ def run_episode(
             )
             if cut:
                 record.note = "; ".join(filter(None, [record.note, "the carry stopped once the rope lay as predicted"]))
-            world.settle(4.0)
+            _settle(world)
         except RobotError as e:
             record.error = f"execution failed: {e}"
             episode.failures.append(f"step {index}: {record.error}")
@@ -922,12 +939,14 @@ def _failure_kind(e: Exception) -> str:
     return "execution"
 
 
-def _in_view_target(gplan: Any, camera: Any) -> Any:
+def _in_view_target(gplan: Any, camera: Any, margin: float | None = None) -> Any:
     """The grasp plan with its target pulled back along the pull, toward the grasp point, to at least
-    :data:`VIEW_MARGIN_PX` inside the image (a rope carried to the border is dragged out of the view)."""
+    ``margin`` px (None: :data:`VIEW_MARGIN_PX`) inside the image (a rope carried to the border is dragged out of
+    the view)."""
+    margin = VIEW_MARGIN_PX if margin is None else margin
     g, t = np.array(gplan.grasp, dtype=float), np.array(gplan.target, dtype=float)
-    lo = np.array([VIEW_MARGIN_PX, VIEW_MARGIN_PX])
-    hi = np.array([camera.width - 1 - VIEW_MARGIN_PX, camera.height - 1 - VIEW_MARGIN_PX])
+    lo = np.array([margin, margin])
+    hi = np.array([camera.width - 1 - margin, camera.height - 1 - margin])
     if np.all(t >= lo) and np.all(t <= hi):
         return gplan
     d = t - g
@@ -938,7 +957,7 @@ def _in_view_target(gplan: Any, camera: Any) -> Any:
         elif d[axis] < 0 and t[axis] < lo[axis]:
             f = min(f, max(0.0, (lo[axis] - g[axis]) / d[axis]))
     new = g + f * d
-    note = f"target within {VIEW_MARGIN_PX:.0f} px of the image border: pull shortened to {f:.0%}"
+    note = f"target within {margin:.0f} px of the image border: pull shortened to {f:.0%}"
     return replace(gplan, target=(float(new[0]), float(new[1])), warnings=(*gplan.warnings, note))
 
 

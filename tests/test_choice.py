@@ -371,3 +371,25 @@ def test_a_candidate_says_why_it_ranked_where_it_did():
     assert out["effort"] == pytest.approx(cand.effort, abs=0.1) and out["effort"] > 150.0  # half the pull was cut
     assert "end_passes" not in cand.to_json()  # without the scene: no end geometry
     assert Candidate(AbstractMove.from_move(pull), 1.0, error="no grasp").to_json()["effort"] is None
+
+
+def test_a_tip_carry_lands_its_tip_nearer_the_border_than_a_pull_may_end():
+    from robot import loop
+    from robot.choice import grasp_for
+    from robot.grasp import GraspRule, plan_tip_carry
+    from robot.sim.world import World
+
+    # rope 1's head passes over rope 2 at (360, 250), 60 px from the end; rope 3 (y = 222) blocks every carry
+    # upward, so the tip can only be laid below, 29 px from the bottom border
+    ropes = [[[300, 250, 1], [500, 250, 1]], [[360, 100, 0], [360, 300, 0]], [[330, 222, 2], [600, 222, 2]]]
+    scene = Scene.from_polylines([np.array(r, float) for r in ropes], widths=[8.0, 8.0, 8.0])
+    pull = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
+    assert plan_tip_carry(scene, pull, margin=loop.VIEW_MARGIN_PX) is None
+    tip = plan_tip_carry(scene, pull, margin=loop.TIP_VIEW_MARGIN_PX)
+    assert tip is not None and loop.TIP_VIEW_MARGIN_PX <= 319 - tip.target[1] < loop.VIEW_MARGIN_PX
+    camera = SimpleNamespace(width=640, height=320)
+    assert _in_view_target(tip, camera, margin=loop.TIP_VIEW_MARGIN_PX) is tip
+    assert _in_view_target(tip, camera).pull_px < tip.pull_px  # the margin of other pulls would cut it short
+    with World(seed=1) as world:  # the loop's grasp: the tip carry, its target kept
+        gplan, _, kept = grasp_for(scene, pull, world, mask=None, lift=0.1)
+    assert gplan.rule is GraspRule.TIP_CARRY and gplan.target == pytest.approx(tip.target) and kept == 1.0
