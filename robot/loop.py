@@ -368,8 +368,8 @@ FLIP_MIN_PX = 50.0
 VIEW_MARGIN_PX = 50.0
 #: the same for a tip carry's target (``robot.grasp.plan_tip_carry``): the carried tip is laid there, with
 #: nothing dragged behind it toward the border, so it may land nearer. At 50 px the default scene of
-#: ``make demo`` lost its one tip carry (the end lay 105 px from its crossing, 48 px from the border below)
-#: to a fallback pull that made its one crossing three (session 12)
+#: ``make demo`` lost its tip carry (the end segment 105 px long, its target 47 px above the bottom border) to a
+#: fallback pull that left the crossing, and the scene was not untangled (session 12)
 TIP_VIEW_MARGIN_PX = 20.0
 #: how high (m above the rope) the hand carries what it grasps: the seed's 100 mm (``paths.LIFT``). Lower carries
 #: lay less of the rope hanging from the hand over other strands: single end pulls on 3-6 crossing tangles
