@@ -345,3 +345,28 @@ def test_a_small_loop_pulled_tight_turns_over_and_is_gone():
         _execute(world, move.kind, table, 0.012, r1="tighten", lift=0.03)
         world.settle(3.0)
         assert len(scene_from_world(world).diagram) == 0
+
+
+def _crossing_ropes(world):
+    """Two 0.2 m ropes, the second laid across the first (it slides a while before it rests)."""
+    from robot.sim.rope import RopeSpec
+
+    x = np.linspace(0.40, 0.60, 30)
+    world.add_rope(np.column_stack([x, np.zeros(30), np.full(30, 0.006)]), RopeSpec(length=0.2))
+    y = np.linspace(-0.08, 0.12, 30)
+    world.add_rope(np.column_stack([np.full(30, 0.5), y, 0.006 + 0.0125 * np.exp(-((y / 0.03) ** 2))]),
+                   RopeSpec(length=0.2))  # fmt: skip
+
+
+def test_the_loop_looks_only_once_the_rope_has_come_to_rest():
+    from robot.loop import SETTLE_SPEED, _settle
+    from robot.sim.world import World
+
+    with World(seed=1) as world:
+        _crossing_ropes(world)
+        lax = world.settle(4.0)  # the world's own default: 10 mm/s
+    assert lax.settled and lax.max_speed > SETTLE_SPEED  # it calls the rope settled while it still slides
+    with World(seed=1) as world:
+        _crossing_ropes(world)
+        done = _settle(world)
+        assert done.settled and world.max_link_speed() < SETTLE_SPEED and done.seconds > lax.seconds
