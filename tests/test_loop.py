@@ -347,7 +347,7 @@ def test_a_small_loop_pulled_tight_turns_over_and_is_gone():
         assert len(scene_from_world(world).diagram) == 0
 
 
-def _crossing_ropes(world):
+def _rope_laid_across(world):
     """Two 0.2 m ropes, the second laid across the first (it slides a while before it rests)."""
     from robot.sim.rope import RopeSpec
 
@@ -363,10 +363,10 @@ def test_the_loop_looks_only_once_the_rope_has_come_to_rest():
     from robot.sim.world import World
 
     with World(seed=1) as world:
-        _crossing_ropes(world)
+        _rope_laid_across(world)
         lax = world.settle(4.0)  # the world's own default: 10 mm/s
     assert lax.settled and lax.max_speed > SETTLE_SPEED  # it calls the rope settled while it still slides
     with World(seed=1) as world:
-        _crossing_ropes(world)
+        _rope_laid_across(world)
         done = _settle(world)
         assert done.settled and world.max_link_speed() < SETTLE_SPEED and done.seconds > lax.seconds
