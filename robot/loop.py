@@ -413,9 +413,9 @@ SETTLE_HOLD = 0.5
 SETTLE_MAX_S = 6.0
 
 
-def _settle(world: Any, max_seconds: float = SETTLE_MAX_S) -> Any:
-    """Let the ropes come to rest (:data:`SETTLE_SPEED`, :data:`SETTLE_HOLD`) for at most ``max_seconds``."""
-    return world.settle(max_seconds, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
+def _settle(world: Any) -> Any:
+    """Let the ropes come to rest (:data:`SETTLE_SPEED`, :data:`SETTLE_HOLD`, at most :data:`SETTLE_MAX_S`)."""
+    return world.settle(SETTLE_MAX_S, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
 
 def flip_target(
