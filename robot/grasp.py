@@ -23,7 +23,8 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
 - (d) END, ``tip-carry`` (not in the seed; :func:`plan_tip_carry`): an end that passes *over* at its first
   crossing is lifted by its tip and carried over the strand it lies on, to where the end segment lies taut
   beyond that strand: nothing has to slide under anything, and only the end segment moves. Where the
-  carry would cross other rope or land on it, or the end passes under, the seed's ring pull is used.
+  carry would cross other rope, sweep the segment over it or land on it, or the end passes under, the seed's
+  ring pull is used.
 - (a) R1, ``r1-tighten`` (not in the seed; :func:`plan_r1_tighten`): grasp a leg of the loop just past its
   crossing and pull it away from the crossing by the loop's length: the loop is drawn into the leg, shrinks
   and, since the rope carries no torsion, turns over and is gone, while the table's friction holds the other
@@ -87,6 +88,7 @@ __all__ = [
     "plan_tip_carry",
     "plan_r1_tighten",
     "path_crossings",
+    "swept_rope",
     "end_passage",
     "samples_along",
     "grasp_yaw",
@@ -124,6 +126,12 @@ turned this far (degrees, either side; 0 is straight across), in this order. Off
 let 61 of 194 ends that pass over in random scenes (tests/grasp_scenes.py, 300 seeds) be carried by the tip
 instead of 43, but with the view margin at 20 px as well the loop untangled 3 of the first 8 tangles of 4-6
 crossings against 6 (docs/untangling.md, session 11)."""
+TIP_SWEEP_CHECK = True
+"""``tip-carry``: besides the tip's path, the segment's new line must cross no rope and the region the segment
+sweeps (:func:`swept_rope`) must hold none (session 13: a 180 px end whose tip's path was clear swept a whole
+loop and made two crossings of one). On 194 ends that pass over in random scenes (``tests/grasp_scenes.py``,
+300 seeds) it refuses 3 of the 47 carries; checking the region and line *instead of* the tip's path would
+allow 64, some of them over a cluster of crossings the tip's path runs across. False: the tip's path alone."""
 TIP_ACROSS_MIN = 0.35
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""
@@ -488,8 +496,9 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     """The ``tip-carry`` end pull (module docstring), or None where it does not apply: the end passes under
     at its crossing, the end segment is longer than :data:`TIP_MAX_PX`, or every direction tried
     (:data:`TIP_TURNS_DEG`, then :data:`TIP_NORMAL_TURNS_DEG`) carries the tip across rope other than the strand
-    it passes over (and the end segment itself), across that strand other than once near the crossing, lands it
-    within two widths of rope, or leaves the image (``margin`` px inside it)."""
+    it passes over (and the end segment itself), across that strand other than once near the crossing, lays the
+    segment across rope or sweeps it over rope (:data:`TIP_SWEEP_CHECK`), lands it within two widths of rope, or
+    leaves the image (``margin`` px inside it)."""
     if move.kind is not MoveKind.END or move.end is None:
         return None
     strand, side = move.end
@@ -531,6 +540,11 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
             # in and out of a loop it makes)
             if path_crossings(scene, tip, target, skip[:1]) != 1 or path_crossings(scene, tip, target, skip) > 0:
                 continue
+            if TIP_SWEEP_CHECK and (
+                path_crossings(scene, c + 2 * w * u, target, skip[:1]) > 0  # laid across nothing
+                or swept_rope(scene, strand, side, label, target) > 0
+            ):
+                continue
             if _near_rope(scene, target, 2 * w, skip[:1]):
                 continue
             return GraspPlan(
@@ -547,6 +561,40 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
                 construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
             )
     return None
+
+
+def swept_rope(scene: Scene, strand: int, side: str, label: int, target: Sequence[float]) -> int:
+    """How much rope (px, sampled every 2 px) lies more than a rope width inside the region that the end segment
+    of rope ``strand`` (``side``: "head" or "tail"; from its end to crossing ``label``) sweeps when its tip is
+    carried to ``target``: the polygon of the segment as it lies, the tip's path and the straight segment laid
+    back from ``target`` to the crossing. The segment drags over the table, so rope in that region is pushed
+    along or laid over. Not counted: the segment itself, and the strand it passes over from the crossing for as
+    long as it runs on in the region (the segment slides over it there: that is the crossing being undone)."""
+    rope = scene.ropes[strand]
+    crossing = scene.crossings[label]
+    own = end_passage(scene, strand, side, label)
+    other = crossing.under if own is crossing.over else crossing.over
+    w = rope.width
+    pts, ss = samples_along(rope, 2.0)
+    seg = pts[ss <= own.arc_length][::-1] if side == "head" else pts[ss >= own.arc_length]
+    c = np.asarray(crossing.centre, dtype=float)
+    polygon = np.vstack([c[None], seg, np.asarray(target, dtype=float)[None]]).astype(np.float32)
+    total = 0
+    for k, r in enumerate(scene.ropes):
+        p, s = (pts, ss) if k == strand else samples_along(r, 2.0)
+        depth = np.array([cv2.pointPolygonTest(polygon, (float(x), float(y)), True) for x, y in p])
+        inside = depth > w
+        if k == strand:  # the segment itself, and the rope within two widths of its passage
+            inside &= (s > own.arc_length + 2 * w) if side == "head" else (s < own.arc_length - 2 * w)
+        if k == other.strand:  # the strand passed over, from the crossing while it runs on in the region
+            i0 = int(np.argmin(np.abs(s - other.arc_length)))
+            for step in (1, -1):
+                i = i0
+                while 0 <= i < len(p) and depth[i] > -w:
+                    inside[i] = False
+                    i += step
+        total += int(np.count_nonzero(inside))
+    return 2 * total
 
 
 def plan_r1_tighten(scene: Scene, move: _MoveLike) -> list[GraspPlan]:
