@@ -11,9 +11,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
 from knotcore.primitives import find_moves  # noqa: E402
-from robot.grasp import plan_grasp  # noqa: E402
-from robot.grasp_draw import save_grasp_picture  # noqa: E402
+from robot import grasp  # noqa: E402
+from robot.grasp import plan_grasp, plan_tip_carry, sweep_region  # noqa: E402
+from robot.grasp_draw import draw_grasp, save_grasp_picture  # noqa: E402
 from tests import grasp_scenes as gs  # noqa: E402
 
 OUT = ROOT / "docs" / "img" / "grasps"
@@ -47,6 +51,33 @@ def main() -> None:
         print(f"{path.relative_to(ROOT)}: {plan.describe()}")
         for w in plan.warnings:
             print(f"    warning: {w}")
+    tip_sweep()
+
+
+def tip_sweep(scale: int = 2) -> None:
+    """The tip carry that the swept-region check refuses (red: its region and path) and the one it takes."""
+    scene = gs.tip_sweep_scene()
+    move = pick(scene, "END", end=(0, "head"))
+    grasp.TIP_SWEEP_CHECK = False
+    refused = plan_tip_carry(scene, move)
+    grasp.TIP_SWEEP_CHECK = True
+    taken = plan_tip_carry(scene, move)
+    pic = draw_grasp(scene, taken, scale=scale)
+    region = (sweep_region(scene, 0, "head", move.crossings[0], refused.target) * scale).astype(np.int32)
+    shade = pic.copy()
+    cv2.fillPoly(shade, [region], (40, 40, 200))
+    pic = cv2.addWeighted(shade, 0.35, pic, 0.65, 0)
+    cv2.polylines(pic, [region], True, (40, 40, 220), 1)
+    cv2.arrowedLine(
+        pic,
+        *(tuple(int(round(v * scale)) for v in p) for p in (refused.grasp, refused.target)),
+        (40, 40, 220),
+        2,
+        tipLength=0.05,
+    )
+    path = OUT / "tip-sweep.png"
+    cv2.imwrite(str(path), pic)
+    print(f"{path.relative_to(ROOT)}: refused {refused.describe()}; taken {taken.describe()}")
 
 
 if __name__ == "__main__":

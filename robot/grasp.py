@@ -89,6 +89,7 @@ __all__ = [
     "plan_r1_tighten",
     "path_crossings",
     "swept_rope",
+    "sweep_region",
     "end_passage",
     "samples_along",
     "grasp_yaw",
@@ -563,11 +564,21 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     return None
 
 
+def sweep_region(scene: Scene, strand: int, side: str, label: int, target: Sequence[float]) -> np.ndarray:
+    """The region (a polygon, (k, 2) float32 px) that the end segment of rope ``strand`` (``side``: "head" or
+    "tail"; from its end to crossing ``label``) sweeps when its tip is carried to ``target``: the segment as it
+    lies from the crossing to the end, the tip's path, and the straight segment laid back to the crossing."""
+    own = end_passage(scene, strand, side, label)
+    pts, ss = samples_along(scene.ropes[strand], 2.0)
+    seg = pts[ss <= own.arc_length][::-1] if side == "head" else pts[ss >= own.arc_length]
+    c = np.asarray(scene.crossings[label].centre, dtype=float)
+    return np.vstack([c[None], seg, np.asarray(target, dtype=float)[None]]).astype(np.float32)
+
+
 def swept_rope(scene: Scene, strand: int, side: str, label: int, target: Sequence[float]) -> int:
     """How much rope (px, sampled every 2 px) lies more than a rope width inside the region that the end segment
     of rope ``strand`` (``side``: "head" or "tail"; from its end to crossing ``label``) sweeps when its tip is
-    carried to ``target``: the polygon of the segment as it lies, the tip's path and the straight segment laid
-    back from ``target`` to the crossing. The segment drags over the table, so rope in that region is pushed
+    carried to ``target`` (:func:`sweep_region`). The segment drags over the table, so rope in that region is pushed
     along or laid over. Not counted: the segment itself, and the strand it passes over from the crossing for as
     long as it runs on in the region (the segment slides over it there: that is the crossing being undone)."""
     rope = scene.ropes[strand]
@@ -576,9 +587,7 @@ def swept_rope(scene: Scene, strand: int, side: str, label: int, target: Sequenc
     other = crossing.under if own is crossing.over else crossing.over
     w = rope.width
     pts, ss = samples_along(rope, 2.0)
-    seg = pts[ss <= own.arc_length][::-1] if side == "head" else pts[ss >= own.arc_length]
-    c = np.asarray(crossing.centre, dtype=float)
-    polygon = np.vstack([c[None], seg, np.asarray(target, dtype=float)[None]]).astype(np.float32)
+    polygon = sweep_region(scene, strand, side, label, target)
     total = 0
     for k, r in enumerate(scene.ropes):
         p, s = (pts, ss) if k == strand else samples_along(r, 2.0)

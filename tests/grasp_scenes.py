@@ -20,6 +20,7 @@ __all__ = [
     "border_pull_scene",
     "straight_up_scene",
     "triangle_scene",
+    "tip_sweep_scene",
     "random_scene",
 ]
 
@@ -116,6 +117,15 @@ def triangle_scene() -> Scene:
     b = np.array([[200.0, 20.0, 1.0], [440.0, 300.0, 1.0]])
     c = np.array([[440.0, 20.0, 0.0], [200.0, 300.0, 0.0]])
     return Scene.from_polylines([a, b, c], widths=[WIDTH, WIDTH, WIDTH])
+
+
+def tip_sweep_scene(*, bystander: bool = True) -> Scene:
+    """Rope 1's head end (150 px) passes over rope 2 (x = 300); with ``bystander`` a short rope 3 lies just below
+    the end segment, where the segment sweeps when its tip is carried down and to the right (the tip carry's first
+    way), though neither the tip's path nor the segment's new line touches it."""
+    lines = [[[150, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]], [[240, 172, 0], [262, 173, 0]]]
+    lines = lines if bystander else lines[:2]
+    return Scene.from_polylines([np.array(v, float) for v in lines], widths=[WIDTH] * len(lines))
 
 
 def random_scene(seed: int, *, n_points: int = 6) -> Scene:

@@ -463,12 +463,11 @@ def test_no_tip_carry_that_sweeps_its_end_segment_over_other_rope(monkeypatch):
     from robot import grasp
     from robot.grasp import plan_tip_carry, swept_rope
 
-    # rope 1's head end (150 px) passes over rope 2 (x = 300); a short rope 3 lies just below the end segment,
-    # where the segment sweeps when its tip is carried the first way tried (down and to the right), though
-    # neither the tip's path nor the segment's new line touches it (in session 13 such a carry swept a 180 px
-    # end over a loop and made two crossings of one)
-    lines = [[[150, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]], [[240, 172, 0], [262, 173, 0]]]
-    scene, pull = _head_pull(lines)
+    # rope 3 lies where rope 1's end segment sweeps when carried down and to the right; neither the tip's path
+    # nor the segment's new line touches it (in session 13 such a carry swept a 180 px end over a loop and made
+    # two crossings of one)
+    scene = gs.tip_sweep_scene()
+    pull = [m for m in find_moves(scene.diagram, ["END"]) if m.end == (0, "head")][0]
     monkeypatch.setattr(grasp, "TIP_SWEEP_CHECK", False)
     blind = plan_tip_carry(scene, pull)
     assert blind is not None and blind.target[1] > 160  # down: the path clears rope 3
@@ -478,5 +477,4 @@ def test_no_tip_carry_that_sweeps_its_end_segment_over_other_rope(monkeypatch):
     assert plan is not None and plan.target[1] < 160 and plan.target[0] > 300  # the other side, still beyond
     assert swept_rope(scene, 0, "head", 1, plan.target) == 0
     # rope 2, which the segment passes over, lies in both regions from the crossing on: it is not counted
-    alone, pull = _head_pull(lines[:2])
-    assert swept_rope(alone, 0, "head", 1, blind.target) == 0
+    assert swept_rope(gs.tip_sweep_scene(bystander=False), 0, "head", 1, blind.target) == 0
