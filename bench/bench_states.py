@@ -39,7 +39,8 @@ DEFAULT_RESULTS = Path("out/bench_states.jsonl")
 
 def parse_variant(text: str) -> dict[str, Any]:
     """``NAME:ITEM,ITEM`` as ``{"name", "settings", "options"}`` (an option's value a number where it reads as
-    one); raises ValueError naming the variant when it is malformed (no name, an item without ``=``)."""
+    one, None for ``none``: run_episode's default); raises ValueError naming the variant when it is malformed (no
+    name, an item without ``=``)."""
     name, colon, spec = text.partition(":")
     if not colon or not name:
         raise ValueError(f"--variant {text!r}: expected NAME:ITEM,ITEM (ITEM: MODULE.NAME=VALUE or opt.NAME=VALUE)")
@@ -50,7 +51,7 @@ def parse_variant(text: str) -> dict[str, Any]:
             raise ValueError(f"--variant {text!r}: {item!r} has no '='")
         if key.startswith("opt."):
             try:
-                options[key[4:]] = float(value)
+                options[key[4:]] = None if value == "none" else float(value)
             except ValueError:
                 options[key[4:]] = value  # a text option (costs=unit)
         else:

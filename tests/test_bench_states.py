@@ -19,6 +19,7 @@ def test_a_variant_is_a_name_with_constants_and_loop_options(bench):
         "options": {"end_arc": 1.2, "costs": "unit"},
     }
     assert bench.parse_variant("default:") == {"name": "default", "settings": [], "options": {}}
+    assert bench.parse_variant("seed:opt.end_arc=none")["options"] == {"end_arc": None}
     for bad, why in (("arc", "expected NAME:ITEM"), (":opt.end_arc=1", "expected NAME:ITEM"), ("a:opt.x", "no '='")):
         with pytest.raises(ValueError, match=why):
             bench.parse_variant(bad)
