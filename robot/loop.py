@@ -446,6 +446,12 @@ def flip_target(
 
 #: END pulls: the pull is this times the rope's arc length from the end to the grasp point (see end_target)
 END_ARC_FACTOR = 1.2
+#: ... in diagrams of at most this many crossings (with :func:`run_episode`'s ``end_arc=None``; 0: never): a
+#: tangle brought down to one crossing has long, curled end segments, which the seed's pull (1.2 x the straight
+#: distance) draws taut without drawing the end through its crossing. In session 13's replayed one-crossing
+#: states (bench/bench_states.py) 12 of 32 moves then removed the crossing, against 6 of 44 with the seed's
+#: pull; with it in every diagram 3 of 18 episodes at 4-6 crossings ended in a penetration (docs/untangling.md)
+ARC_PULL_CROSSINGS = 1
 
 
 def end_target(scene: Scene, gplan: Any, side: str, *, factor: float = END_ARC_FACTOR) -> tuple[float, float]:
@@ -648,8 +654,9 @@ def run_episode(
     (:func:`robot.choice.ranked_moves`) that it can plan a joint path for; ``"plan"`` takes the plan's own
     first move. ``r1`` chooses how an R1 loop is removed (see :func:`_execute`; ``flip_beyond`` is
     :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope; None: :data:`LIFT`) and ``carry_speed`` (m/s) shape
-    every carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None: the
-    seed's). When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
+    every carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None:
+    :data:`END_ARC_FACTOR` in diagrams of at most :data:`ARC_PULL_CROSSINGS` crossings, the seed's elsewhere).
+    When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
     (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; when the grasps of all
     the cheapest first moves are out of the arm's reach, up to ``recoveries`` carries in a row bring that rope
     back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); a slipped or missed
@@ -803,7 +810,8 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         step = plan.steps[0]
-        options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
+        arc = end_arc if end_arc is not None else END_ARC_FACTOR if len(scene.diagram) <= ARC_PULL_CROSSINGS else None
+        options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": arc}
         chosen, motion, wanted = None, None, None
         if choose == "geometry" and strategy == "optimal":
             failed = memory.failed(code) if REMEMBER_FAILURES else None

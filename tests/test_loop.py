@@ -370,3 +370,34 @@ def test_the_loop_looks_only_once_the_rope_has_come_to_rest():
         _rope_laid_across(world)
         done = _settle(world)
         assert done.settled and world.max_link_speed() < SETTLE_SPEED and done.seconds > lax.seconds
+
+
+class _Seen(BaseException):
+    """Raised by a spy to stop an episode once it has seen what the test asks about."""
+
+
+@pytest.mark.parametrize("at_most, expected", [(1, "factor"), (0, None)])
+def test_at_one_crossing_an_end_pull_is_as_long_as_the_rope_it_draws_through(monkeypatch, at_most, expected):
+    from robot import choice, loop
+    from robot.sim.rope import RopeSpec
+    from robot.sim.tangles import kink_centreline
+    from robot.sim.world import World
+
+    seen = []
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs["end_arc"])
+        raise _Seen
+
+    monkeypatch.setattr(choice, "ranked_moves", spy)
+    monkeypatch.setattr(loop, "ARC_PULL_CROSSINGS", at_most)
+    line = kink_centreline(0.04, 0.3)  # one crossing
+    with World(seed=1) as world:
+        world.add_rope(line, RopeSpec(length=0.999 * float(np.sum(np.linalg.norm(np.diff(line, axis=0), axis=1)))))
+        world.settle(2.0)
+        with pytest.raises(_Seen):
+            loop.run_episode(world, loop.OraclePerceiver(), strategy="optimal", costs="arm", max_steps=1)
+        assert seen == [loop.END_ARC_FACTOR if expected == "factor" else None]
+        with pytest.raises(_Seen):  # an explicit end_arc is used in every diagram
+            loop.run_episode(world, loop.OraclePerceiver(), strategy="optimal", costs="arm", max_steps=1, end_arc=1.5)
+        assert seen[-1] == 1.5
