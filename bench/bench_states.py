@@ -8,7 +8,8 @@ the simulation there, and from it runs every variant for at most ``--moves`` mov
 times. A variant is ``NAME:ITEM,ITEM`` where an item is ``MODULE.NAME=VALUE`` (a module constant, as
 ``--set``) or ``opt.NAME=VALUE`` (a :func:`robot.loop.run_episode` option such as ``opt.end_arc=1.2``);
 ``default:`` changes nothing. pybullet's restored state is not exact to the last bit (the same variant from the
-same saved state can take other moves), so every run is a sample: the table pools them.
+same saved state can take other moves), so every run is a sample: the table pools them. ``--pictures DIR``
+writes each run's step pictures (the camera image with the grasp and target marked) to a folder of its own.
 
 Run: ``.venv/bin/python bench/bench_states.py --source out/bench_untangle.jsonl --variant default:
 --variant arc:opt.end_arc=1.2 --jobs 2``. Each run is a line of JSON appended to ``--results`` (default
@@ -125,6 +126,9 @@ def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
                     OraclePerceiver(),
                     strategy=src["strategy"],
                     max_steps=job["moves"],
+                    out=Path(job["pictures"]) / f"{src['key']}-{variant['name']}-r{repeat}"
+                    if job["pictures"]
+                    else None,
                     **{**options, **variant["options"]},
                 )
             finally:
@@ -181,6 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--variant", action="append", default=[], help="NAME:ITEM,ITEM (repeatable; default: default:)")
     p.add_argument("--results", type=Path, default=DEFAULT_RESULTS, help="JSON lines file (appended; resumed)")
     p.add_argument("--jobs", type=int, default=1, help="parallel processes (one source episode each)")
+    p.add_argument("--pictures", type=Path, default=None, help="write each run's step pictures under this folder")
     p.add_argument("--table-only", action="store_true", help="print the table of the results file and stop")
     args = p.parse_args(argv)
     try:
@@ -200,7 +205,8 @@ def main(argv: list[str] | None = None) -> int:
     jobs = []
     for src in sources:
         runs = [(run_key(src, args.at, args.moves, v, i), v, i) for v in variants for i in range(args.repeats)]
-        jobs.append({"source": src, "at": args.at, "moves": args.moves, "runs": runs})
+        pictures = str(args.pictures) if args.pictures else None
+        jobs.append({"source": src, "at": args.at, "moves": args.moves, "runs": runs, "pictures": pictures})
     wanted = {k for j in jobs for k, _, _ in j["runs"]}
     args.results.parent.mkdir(parents=True, exist_ok=True)
     if not args.table_only:
