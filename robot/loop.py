@@ -449,8 +449,9 @@ END_ARC_FACTOR = 1.2
 #: ... in diagrams of at most this many crossings (with :func:`run_episode`'s ``end_arc=None``; 0: never): a
 #: tangle brought down to one crossing has long, curled end segments, which the seed's pull (1.2 x the straight
 #: distance) draws taut without drawing the end through its crossing. In session 13's replayed one-crossing
-#: states (bench/bench_states.py) 12 of 32 moves then removed the crossing, against 6 of 44 with the seed's
-#: pull; with it in every diagram 3 of 18 episodes at 4-6 crossings ended in a penetration (docs/untangling.md)
+#: states (the method of bench/bench_states.py) 14 of 43 moves then removed the crossing, against 6 of 49 with the
+#: seed's pull; with it in every diagram 3 of 18 episodes at 4-6 crossings ended in a penetration
+#: (docs/untangling.md)
 ARC_PULL_CROSSINGS = 1
 
 
