@@ -24,15 +24,13 @@ import argparse
 import collections
 import importlib
 import json
-import multiprocessing
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
 import bench_settings
-from bench_untangle import _crossings, load
+from bench_untangle import _crossings, load, run_jobs
 from tqdm import tqdm
 
 DEFAULT_RESULTS = Path("out/bench_states.jsonl")
@@ -222,13 +220,7 @@ def main(argv: list[str] | None = None) -> int:
                 f.flush()
                 bar.update()
 
-            if args.jobs <= 1:
-                for job in todo:
-                    record(run_state(job))
-            else:
-                with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                    for fut in as_completed([pool.submit(run_state, j) for j in todo]):
-                        record(fut.result())
+            run_jobs(run_state, todo, args.jobs, record)
     print(table([r for r in load(args.results) if r["key"] in wanted], args.at))
     return 0
 

@@ -27,6 +27,7 @@ import multiprocessing
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
@@ -98,6 +99,18 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         wall_s=round(time.perf_counter() - t0, 2),
     )
     return rec
+
+
+def run_jobs(fn: Callable[[Any], Any], todo: list[Any], jobs: int, record: Callable[[Any], None]) -> None:
+    """``record(fn(job))`` for every job, in this process (``jobs`` <= 1) or in that many spawned processes (not
+    forked: a worker forked after torch has started its threads, for vision, hangs), as each finishes."""
+    if jobs <= 1:
+        for job in todo:
+            record(fn(job))
+        return
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for fut in as_completed([pool.submit(fn, j) for j in todo]):
+            record(fut.result())
 
 
 def _step_line(step: Any) -> str:
@@ -250,14 +263,7 @@ def main(argv: list[str] | None = None) -> int:
                 bar.set_postfix_str(f"{rec['key'][:28]} {'ok' if rec['success'] else rec['stop']}")
                 bar.update()
 
-            if args.jobs <= 1:
-                for job in todo:
-                    record(run_job(job))
-            else:
-                # spawned, not forked: a worker forked after torch has started its threads (vision) hangs
-                with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                    for fut in as_completed([pool.submit(run_job, j) for j in todo]):
-                        record(fut.result())
+            run_jobs(run_job, todo, args.jobs, record)
     records = [r for r in load(args.results) if r["key"] in wanted]
     print(table(records))
     print()
