@@ -7,6 +7,8 @@ settings are part of a result's identity, so a rerun with other settings does no
 from __future__ import annotations
 
 import importlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 
 def apply(items: list[str]) -> None:
@@ -30,3 +32,22 @@ def apply(items: list[str]) -> None:
                 setattr(mod, const, type(old)(value))
         except (ImportError, AttributeError, ValueError, TypeError) as e:
             raise ValueError(f"--set {item}: {e}") from None
+
+
+@contextmanager
+def applied(items: list[str]) -> Iterator[None]:
+    """:func:`apply` ``items`` for the block, then put every constant back as it was (also on an error)."""
+    saved = []
+    try:
+        for item in items:
+            module, _, const = item.partition("=")[0].rpartition(".")
+            mod = importlib.import_module(module)
+            saved.append((mod, const, getattr(mod, const)))
+    except (ImportError, AttributeError, ValueError) as e:
+        raise ValueError(f"--set {item}: {e}") from None
+    try:
+        apply(items)
+        yield
+    finally:
+        for mod, const, value in reversed(saved):
+            setattr(mod, const, value)

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import importlib
 import json
 import sys
 import time
@@ -77,16 +76,6 @@ def run_key(source: dict[str, Any], at: int, moves: int, variant: dict[str, Any]
     return f"{source['key']}|at{at}|m{moves}|{variant['name']}:{spec}|r{repeat}"
 
 
-def _constants(items: list[str]) -> list[tuple[Any, str, Any]]:
-    """The current values of the constants that ``items`` set, to put back after a variant."""
-    saved = []
-    for item in items:
-        module, _, const = item.partition("=")[0].rpartition(".")
-        mod = importlib.import_module(module)
-        saved.append((mod, const, getattr(mod, const)))
-    return saved
-
-
 def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
     """Replay one source episode to its state and run the variants from there; one record per run."""
     import pybullet as pb
@@ -112,13 +101,11 @@ def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
         state = pb.saveState(physicsClientId=world.client)
         rests = [rope.rest.copy() for rope in world.ropes]
         for key, variant, repeat in job["runs"]:
-            saved = _constants(variant["settings"])
-            bench_settings.apply(variant["settings"])
             pb.restoreState(stateId=state, physicsClientId=world.client)
             for rope, rest in zip(world.ropes, rests, strict=True):
                 rope.rest[:] = rest
             t1 = time.perf_counter()
-            try:
+            with bench_settings.applied(variant["settings"]):
                 run = run_episode(
                     world,
                     OraclePerceiver(),
@@ -129,9 +116,6 @@ def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
                     else None,
                     **{**options, **variant["options"]},
                 )
-            finally:
-                for mod, const, value in saved:
-                    setattr(mod, const, value)
             codes = [s.observed for s in run.steps]
             out.append(
                 {**base, "key": key, "variant": variant["name"], "repeat": repeat, "success": run.success,
@@ -189,11 +173,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         variants = [parse_variant(v) for v in args.variant or ["default:"]]
         for v in variants:  # a constant that does not exist, or a value that does not cast, before anything runs
-            saved = _constants(v["settings"])
-            bench_settings.apply(v["settings"])
-            for mod, const, value in saved:
-                setattr(mod, const, value)
-    except (ValueError, ImportError, AttributeError) as e:
+            with bench_settings.applied(v["settings"]):
+                pass
+    except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     if not args.source.exists():

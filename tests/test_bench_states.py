@@ -82,3 +82,19 @@ def test_a_state_is_replayed_and_each_variant_run_from_it(bench, tmp_path):
     runs = [json.loads(line) for line in out.read_text().splitlines()]
     assert [r["variant"] for r in runs] == ["default", "low"]
     assert all(r["reached"] == at and r["seen"][0] == at for r in runs)
+
+
+def test_a_variants_constants_are_put_back_after_its_runs(bench):
+    import bench_settings
+
+    from robot import grasp
+
+    before = grasp.TIP_MAX_PX
+    with bench_settings.applied(["robot.grasp.TIP_MAX_PX=400"]):
+        assert grasp.TIP_MAX_PX == 400.0
+    assert before == grasp.TIP_MAX_PX
+    with pytest.raises(RuntimeError), bench_settings.applied(["robot.grasp.TIP_MAX_PX=400"]):
+        raise RuntimeError  # a run that fails
+    assert before == grasp.TIP_MAX_PX
+    with pytest.raises(ValueError, match="NO_SUCH"), bench_settings.applied(["robot.grasp.NO_SUCH=1"]):
+        pass
