@@ -18,7 +18,10 @@ Configurations, each on every scene:
 - ``trace``: the tracing pipeline (beyond the seed), :class:`perception.trace_pipeline.TracePipeline` with
   the shipped rope-maps network (``perception/weights/rope.pt``) and the decoder settings tuned with it on
   the validation images; its boxes are the decoded crossings';
-- ``trace-oracle``: the tracing decoder on the true rope maps (``perception.oracle.OracleRopeMaps``).
+- ``trace-oracle``: the tracing decoder on the true rope maps (``perception.oracle.OracleRopeMaps``);
+- ``trace+true-rope``, ``trace+true-ends``, ``trace+true-rope+ends``, ``trace+true-direction+overlap``: the
+  tracing pipeline with those of the network's maps replaced by the true ones (which map fails?). They reuse
+  the network's maps of ``trace``, so they cost one decoder run each.
 
 Metrics (per scene in the JSON lines, aggregated in the tables):
 
@@ -74,7 +77,14 @@ from perception.trace_pipeline import TracePipeline, decoder_for  # noqa: E402
 
 SETS = ((1, "data/bench-test-1", 9001), (2, "data/bench-test-2", 9002))
 RESULTS = "data/bench-perception-results.jsonl"
-CONFIGS = ("pipeline", "oracle", "net-maps+true-boxes", "true-maps+net-boxes", "trace", "trace-oracle")
+#: the tracing pipeline with some of the network's maps replaced by the true ones (which map fails?)
+TRACE_SWAPS = {
+    "trace+true-rope": ("rope",),
+    "trace+true-ends": ("ends",),
+    "trace+true-rope+ends": ("rope", "ends"),
+    "trace+true-direction+overlap": ("direction", "overlap"),
+}
+CONFIGS = ("pipeline", "oracle", "net-maps+true-boxes", "true-maps+net-boxes", "trace", "trace-oracle", *TRACE_SWAPS)
 NET_CONFIGS = ("pipeline", "net-maps+true-boxes", "true-maps+net-boxes")
 ORACLE_CONFIGS = ("oracle", "trace-oracle")
 ROPE_WEIGHTS = "rope.pt"
@@ -272,6 +282,19 @@ def run_trace(model, truth_sample) -> tuple[DecodeResult, dict[str, float]]:
     timing = {"ms": 1000 * total, "net_ms": 1000 * timed.seconds, "decoder_ms": 1000 * (total - timed.seconds),
               "cpu_ms": 1000 * cpu}  # fmt: skip
     return res, timing
+
+
+def run_trace_swaps(maps, truth_sample, decoder, configs: Sequence[str]) -> dict[str, tuple[DecodeResult, dict]]:
+    """The tracing decoder on the network's ``maps`` with the maps each configuration of :data:`TRACE_SWAPS`
+    names replaced by the true ones."""
+    import dataclasses
+
+    true = OracleRopeMaps(truth_sample)(truth_sample.image)
+    out = {}
+    for config in configs:
+        mixed = dataclasses.replace(maps, **{name: getattr(true, name) for name in TRACE_SWAPS[config]})
+        out[config] = (TracePipeline(lambda image, m=mixed: m, decoder)(truth_sample.image), {})
+    return out
 
 
 def run_networks(models: Mapping[str, Any], truth_sample) -> dict[str, tuple[DecodeResult, dict[str, float]]]:
@@ -492,7 +515,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             wanted = [c for c in wanted if c not in NET_CONFIGS]
     whash = info["hash"] if info is not None and models is not None else "none"
     rope_model, rhash = None, "none"
-    if "trace" in wanted:
+    if any(c == "trace" or c in TRACE_SWAPS for c in wanted):
         rope_path = weights_dir / ROPE_WEIGHTS
         try:
             from perception.models import load_rope_model
@@ -501,8 +524,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             data = rope_path.read_bytes() + rope_path.with_suffix(".json").read_bytes()
             rhash = "rope-" + hashlib.sha1(data).hexdigest()[:12]
         except WeightsError as e:
-            print(f"note: the rope-maps weights do not load ({e}): skipping the trace configuration")
-            wanted = [c for c in wanted if c != "trace"]
+            print(f"note: the rope-maps weights do not load ({e}): skipping the trace configurations")
+            wanted = [c for c in wanted if c != "trace" and c not in TRACE_SWAPS]
     results_path = ROOT / args.results if not Path(args.results).is_absolute() else Path(args.results)
     results_path.parent.mkdir(parents=True, exist_ok=True)
     done = read_results(results_path)
@@ -522,7 +545,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     def key(folder: str, sid: str, config: str) -> tuple[str, str, str, str]:
         if config == "trace-oracle":
             return (folder, sid, config, f"tracer-{code}")
-        if config == "trace":
+        if config == "trace" or config in TRACE_SWAPS:
             return (folder, sid, config, f"{rhash}-tracer-{code}")
         return (folder, sid, config, "none" if config in ORACLE_CONFIGS else whash)
 
@@ -550,6 +573,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                     runs["trace-oracle"] = run_trace_oracle_timed(truth)
                 if "trace" in wanted and key(folder, sid, "trace") not in done:
                     runs["trace"] = run_trace(rope_model, truth)
+                swaps = [c for c in wanted if c in TRACE_SWAPS and key(folder, sid, c) not in done]
+                if swaps:
+                    maps = runs["trace"][0].details["rope_maps"] if "trace" in runs else rope_model(sample.image)
+                    decoder = decoder_for(getattr(rope_model, "config", {}))
+                    runs.update(run_trace_swaps(maps, truth, decoder, swaps))
                 if any(c in NET_CONFIGS and key(folder, sid, c) not in done for c in wanted):
                     runs.update({c: v for c, v in run_networks(models, truth).items() if c in wanted})
                 for config, (res, timing) in runs.items():

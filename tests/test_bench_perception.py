@@ -56,3 +56,33 @@ def test_oracle_and_mixed_configurations_are_exact(bench, scenes):
     lines = bench.targets(rows)
     assert any("oracle: exact match, one rope" in t and "met" in t for t in lines)
     assert any("over/under" in t and "100.0%" in t for t in lines)
+
+
+def test_a_swapped_in_true_map_repairs_only_what_it_replaces(bench, scenes):
+    """The trace+true-* configurations replace the named maps of the network's by the true ones: with a rope
+    map that also paints a wavy cloth line and an end map with a false end in the middle of the rope, only the
+    configuration that swaps both in is exact."""
+    import dataclasses
+
+    import cv2
+
+    from perception.rope_maps import draw_rope
+
+    _, s = scenes[0]
+    truth = bench._Truth(s)
+    true = OracleRopeMaps(truth)(truth.image)
+    assert not (true.rope[:80] > 0.5).any()  # the scene's rope keeps below y = 80
+    x = np.linspace(0, 639, 200)
+    line = np.column_stack([x, 40 + 30 * np.sin(x / 70.0)])  # border to border, not straight: not the rope
+    rope, direction = true.rope.copy(), np.dstack([true.direction, true.rope]).astype(np.float32)
+    draw_rope(direction, line, 10)
+    rope[direction[..., 2] > 0] = 1.0
+    ends = true.ends.copy()
+    mid = np.asarray(truth.scene.ropes[0].polyline, float)
+    mid = mid[len(mid) // 2]
+    cv2.circle(ends, (int(mid[0]), int(mid[1])), 6, 1.0, -1)  # an end where the rope runs on
+    bad = dataclasses.replace(true, rope=rope, direction=direction[..., :2].copy(), ends=ends)
+    runs = bench.run_trace_swaps(bad, truth, bench.decoder_for({}), list(bench.TRACE_SWAPS))
+    exact = {c: bench.scene_metrics(res, truth.scene, "one")["exact"] for c, (res, _) in runs.items()}
+    assert exact == {"trace+true-rope": False, "trace+true-ends": False, "trace+true-rope+ends": True,
+                     "trace+true-direction+overlap": False}  # fmt: skip

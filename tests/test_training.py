@@ -272,7 +272,7 @@ def test_rope_task_trains_resumes_and_evaluates(scene_folder, tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
     rec = json.loads(whole.with_suffix(".json").read_text())
     assert rec["kind"] == "rope" and rec["outputs"] == ["rope", "direction", "overlap", "ends"]
-    assert set(rec["decoder"]) == {"threshold", "close", "min_rope_prob"} and len(rec["decoder_by_setting"]) == 18
+    assert set(rec["decoder"]) == {"threshold", "end_threshold", "close"} and len(rec["decoder_by_setting"]) == 24
     from perception.trace_pipeline import decoder_for
     from perception.training.evaluate import retune_tracer
 

@@ -171,10 +171,13 @@ def evaluate_detector(
     return {"precision": precision, "recall": recall, "f1": f1, "crossings": float(n_true), "images": float(len(ids))}
 
 
+#: the tracing decoder's settings :func:`tune_tracer` tries (every combination): the thresholds on the rope and
+#: end maps and the closing of the rope mask. (Session 14: the end map's threshold joined the grid, which had
+#: tried ``threshold`` 0.4 and ``close`` 5, never best, and ``min_rope_prob`` 0.8, never better than 0.)
 TRACER_GRID = {
-    "threshold": (0.4, 0.5, 0.6),
-    "close": (0, 3, 5),
-    "min_rope_prob": (0.0, 0.8),
+    "threshold": (0.5, 0.6, 0.7, 0.8),
+    "end_threshold": (0.3, 0.5, 0.7),
+    "close": (0, 3),
 }
 
 
