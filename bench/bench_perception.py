@@ -526,6 +526,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         except WeightsError as e:
             print(f"note: the rope-maps weights do not load ({e}): skipping the trace configurations")
             wanted = [c for c in wanted if c != "trace" and c not in TRACE_SWAPS]
+    swap_decoder = decoder_for(getattr(rope_model, "config", {}))  # the trace+true-* configurations' decoder
     results_path = ROOT / args.results if not Path(args.results).is_absolute() else Path(args.results)
     results_path.parent.mkdir(parents=True, exist_ok=True)
     done = read_results(results_path)
@@ -576,8 +577,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 swaps = [c for c in wanted if c in TRACE_SWAPS and key(folder, sid, c) not in done]
                 if swaps:
                     maps = runs["trace"][0].details["rope_maps"] if "trace" in runs else rope_model(sample.image)
-                    decoder = decoder_for(getattr(rope_model, "config", {}))
-                    runs.update(run_trace_swaps(maps, truth, decoder, swaps))
+                    runs.update(run_trace_swaps(maps, truth, swap_decoder, swaps))
                 if any(c in NET_CONFIGS and key(folder, sid, c) not in done for c in wanted):
                     runs.update({c: v for c, v in run_networks(models, truth).items() if c in wanted})
                 for config, (res, timing) in runs.items():
