@@ -191,10 +191,13 @@ class TraceDecoder:
         if not mask.any():
             return DecodeResult(None, ("no rope is visible: the rope map is empty",))
         d = np.asarray(maps.direction, dtype=np.float64)
-        phi = 0.5 * np.arctan2(d[..., 1], d[..., 0])
+        on = mask.astype(bool)
+        ux, uy = np.zeros((h, w)), np.zeros((h, w))  # the direction is only read on the mask: only made there
+        phi = 0.5 * np.arctan2(d[on][:, 1], d[on][:, 0])
+        ux[on], uy[on] = np.cos(phi), np.sin(phi)
         overlap = (np.asarray(maps.overlap) > self.overlap_threshold).astype(np.uint8)
         near = cv2.dilate(overlap, np.ones((5, 5), np.uint8)) > 0  # the network's overlaps are a little small
-        field = _Field(mask.astype(bool), np.cos(phi), np.sin(phi), overlap > 0, near)
+        field = _Field(on, ux, uy, overlap > 0, near)
         starts = find_starts(mask, maps.ends, threshold=self.threshold, end_threshold=self.end_threshold)
         warnings: list[str] = []
         # per start: 0 free, 1 taken, 2 the start of a trace that got lost (a later trace may end there and
@@ -358,18 +361,25 @@ class TraceDecoder:
         traced = np.zeros((f.h, f.w, 3), np.float32)  # the direction of the rope already traced, where it is
         for q in pieces:
             draw_rope(traced, q.pts, max(3.0, 0.8 * width))
+        drawn = 0  # pieces + out drawn into covered so far
         for _ in range(8):
-            for q in pieces + out:
+            for q in (pieces + out)[drawn:]:
                 cv2.polylines(covered, [np.round(q.pts).astype(np.int32)], False, 1, int(2 * width + 3))
+            drawn = len(pieces) + len(out)
             rest = (f.mask & (covered == 0) & ~f.near).astype(np.uint8)  # seeds away from crossings
             n, labels, stats, _ = cv2.connectedComponentsWithStats(rest, connectivity=8)
             big = [k for k in range(1, n) if stats[k, cv2.CC_STAT_AREA] >= 4 * width * width]
             if not big:
                 break
             k = max(big, key=lambda k: stats[k, cv2.CC_STAT_AREA])
-            d = cv2.distanceTransform(rest, cv2.DIST_L2, 3) * (labels == k)
+            # the seed: the point of component k deepest inside it. Its distances to the background are those
+            # inside its bounding box grown by a pixel (the ring round it is background), so only that is read
+            bx, by, bw, bh = (int(v) for v in stats[k, :4])
+            x0, y0 = max(bx - 1, 0), max(by - 1, 0)
+            box = (labels[y0 : by + bh + 1, x0 : bx + bw + 1] == k).astype(np.uint8)
+            d = cv2.distanceTransform(box, cv2.DIST_L2, 3)
             y, x = np.unravel_index(int(np.argmax(d)), d.shape)
-            p0 = np.array([float(x), float(y)])
+            p0 = np.array([float(x + x0), float(y + y0)])
             u = f.dir_at(p0)
             if u is None:
                 break
@@ -757,7 +767,7 @@ class _Field:
         return np.array([min(max(p[0], 0.0), self.w - 1.0), min(max(p[1], 0.0), self.h - 1.0)])
 
     def _ij(self, p: np.ndarray) -> tuple[int, int] | None:
-        x, y = int(round(p[0])), int(round(p[1]))
+        x, y = round(float(p[0])), round(float(p[1]))  # Python's round of a float: numpy's, and much quicker
         if 0 <= x < self.w and 0 <= y < self.h:
             return y, x
         return None
@@ -800,25 +810,25 @@ class _Field:
 
     def centre(self, p: np.ndarray, heading: np.ndarray, reach: int = 12, limit: float = 1.5) -> np.ndarray:
         """``p`` moved (at most ``limit`` px) toward the middle of the mask along the normal to ``heading``."""
-        nrm = np.array([-heading[1], heading[0]])
-        ks = np.arange(-reach, reach + 1)
-        q = p[None, :] + ks[:, None] * nrm[None, :]
-        xi, yi = np.round(q[:, 0]).astype(int), np.round(q[:, 1]).astype(int)
-        ok = (xi >= 0) & (xi < self.w) & (yi >= 0) & (yi < self.h)
-        on = np.zeros(len(ks), bool)
-        on[ok] = self.mask[yi[ok], xi[ok]]
-        c = reach
-        if not on[c]:
+        px, py, nx, ny = float(p[0]), float(p[1]), -float(heading[1]), float(heading[0])
+        mask, w, h = self.mask, self.w, self.h
+
+        def on(k: int) -> bool:
+            x, y = round(px + k * nx), round(py + k * ny)
+            return 0 <= x < w and 0 <= y < h and bool(mask[y, x])
+
+        if not on(0):
             return p
-        lo, hi = c, c
-        while lo > 0 and on[lo - 1]:
+        lo = 0
+        while lo > -reach and on(lo - 1):
             lo -= 1
-        while hi < len(ks) - 1 and on[hi + 1]:
+        hi = 0
+        while hi < reach and on(hi + 1):
             hi += 1
-        if lo == 0 or hi == len(ks) - 1:  # wider than the reach: a crossing or a blob, leave it
+        if lo == -reach or hi == reach:  # wider than the reach: a crossing or a blob, leave it
             return p
-        shift = 0.5 * (ks[lo] + ks[hi])
-        return p + max(-limit, min(limit, shift)) * nrm
+        shift = 0.5 * (lo + hi)
+        return p + max(-limit, min(limit, shift)) * np.array([nx, ny])
 
     def local_width(self, p: np.ndarray, back: float = 6.0) -> float:
         """Twice the largest distance to the background near ``p``: the rope's width there."""
