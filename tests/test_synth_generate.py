@@ -10,7 +10,7 @@ from perception.encoding import TWO_ROPE_SPLIT, position_of_w, w_value
 from perception.errors import ImageError, PerceptionError
 from perception.scene import arc_lengths
 from perception.synth import generate_scene
-from perception.synth.backgrounds import TEST_FAMILIES, TRAIN_FAMILIES, WIDE_FAMILIES
+from perception.synth.backgrounds import TEST_FAMILIES, TRAIN_FAMILIES, WIDE_FAMILIES, WIDER_FAMILIES, procedural
 from perception.synth.curves import footprint_half_length
 from perception.synth.distractors import TEST_DISTRACTORS, TRAIN_DISTRACTORS, WIDE_DISTRACTORS
 from perception.synth.truth import read_yolo, yolo_lines
@@ -182,3 +182,23 @@ def test_speed_report(capsys):
     with capsys.disabled():
         print(f"\nsynth: {ms:.0f} ms per scene (0-4 crossings)")
     assert ms > 0
+
+
+def test_the_wider_split_adds_doodled_cloth_half_the_time_and_nothing_held_out():
+    wider = set(TRAIN_FAMILIES + WIDE_FAMILIES + WIDER_FAMILIES)
+    assert not wider & set(TEST_FAMILIES)
+    fams = [generate_scene(400 + s, kind="one", crossings=(0, 1), split="train-wider").meta["background"]
+            for s in range(16)]  # fmt: skip
+    assert set(fams) <= wider and 4 <= fams.count("doodle") <= 12
+    a, b = (
+        procedural(np.random.default_rng(5), "doodle", (160, 80)),
+        procedural(np.random.default_rng(5), "doodle", (160, 80)),
+    )
+    assert np.array_equal(a, b) and a.shape == (80, 160, 3) and a.dtype == np.float32
+    # painted lines over a cloth: the doodled cloth is the plain one with strokes on it
+    from perception.synth.backgrounds import _doodle
+
+    grey = np.full((80, 160, 3), 0.5, np.float32)
+    d = _doodle(np.random.default_rng(1), grey)
+    changed = np.abs(d - grey).max(-1) > 0.05
+    assert 0.01 < changed.mean() < 0.8

@@ -323,3 +323,31 @@ def test_the_crossing_weight_changes_the_rope_task_and_is_recorded(scene_folder,
     assert not all(torch.equal(a[k], b[k]) for k in a)  # the same seed and data: only the loss differs
     with pytest.raises(PerceptionError, match="crossing_weight"):  # part of what a resume must match
         train(_config(scene_folder, tmp_path / "b", resume=True, **cfg))
+
+
+def test_tune_tracer_told_passes_each_images_rope_count(scene_folder, monkeypatch):
+    """Told, every decode gets the scene's rope count (as the robot's decoder does); untold, none."""
+    from perception.nets import RopeNet
+    from perception.tracer import TraceDecoder
+    from perception.training.data import open_source
+    from perception.training.evaluate import tune_tracer
+
+    seen: list[object] = []
+    real = TraceDecoder.__call__
+
+    def spy(self, maps, *, ropes=None):
+        seen.append(ropes)
+        return real(self, maps, ropes=ropes)
+
+    monkeypatch.setattr(TraceDecoder, "__call__", spy)
+    src, grid = open_source(scene_folder), {"threshold": (0.5,), "close": (0, 3)}
+    net = RopeNet(base_width=4, depth=2)
+    best, table = tune_tracer(net, src, src.ids[:2], grid, told=True)
+    assert (
+        seen == [1] * 4
+        and all(r["told"] and r["images"] == 2 for r in table)
+        and best in [{k: r[k] for k in grid} for r in table]
+    )
+    seen.clear()
+    _, table = tune_tracer(net, src, src.ids[:2], grid)
+    assert seen == [None] * 4 and not any("told" in r for r in table)

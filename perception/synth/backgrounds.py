@@ -20,6 +20,7 @@ __all__ = [
     "TRAIN_FAMILIES",
     "TEST_FAMILIES",
     "WIDE_FAMILIES",
+    "WIDER_FAMILIES",
     "FAMILIES",
     "procedural",
     "smooth_noise",
@@ -30,7 +31,10 @@ __all__ = [
 TRAIN_FAMILIES = ("plain", "checks", "stripes", "wood")
 TEST_FAMILIES = ("plaid", "floral", "noise")
 WIDE_FAMILIES = ("pinstripe",)  # thin lines, one way, irregularly spaced: cloth that looks like rope in a window
-FAMILIES = TRAIN_FAMILIES + WIDE_FAMILIES + TEST_FAMILIES
+#: ``"train-wider"`` (session 15): cloth of a training family printed with flat painted curves and bands of a
+#: rope's width (no shading across them, no strands): lines that are not rope, wherever they run
+WIDER_FAMILIES = ("doodle",)
+FAMILIES = TRAIN_FAMILIES + WIDE_FAMILIES + WIDER_FAMILIES + TEST_FAMILIES
 _PHOTO_EXT = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp"}
 
 
@@ -66,6 +70,9 @@ def procedural(rng: np.random.Generator, family: str, size: tuple[int, int]) -> 
     """A tablecloth of ``family`` (one of :data:`FAMILIES`) with weave, wrinkles and lighting."""
     if family not in FAMILIES:
         raise ImageError(f"unknown background family {family!r}: expected one of {', '.join(FAMILIES)}")
+    if family == "doodle":
+        base = TRAIN_FAMILIES + WIDE_FAMILIES
+        return _doodle(rng, procedural(rng, base[int(rng.integers(len(base)))], size))
     w, h = size
     u, v, ang = _rotated_coords(rng, size)
     c1, c2 = _colour(rng), _colour(rng)
@@ -138,6 +145,30 @@ def procedural(rng: np.random.Generator, family: str, size: tuple[int, int]) -> 
         t = np.clip(0.5 + 0.9 * n1, 0, 1)
         img = c1 * t + c2 * (1 - t) + 0.25 * (c3 - 0.5) * n2
     return _fabric(rng, np.clip(img, 0, 1).astype(np.float32), u, v, family)
+
+
+def _doodle(rng: np.random.Generator, cloth: np.ndarray) -> np.ndarray:
+    """``cloth`` printed with 4-14 flat painted lines 2-14 px wide: smooth curves, loops and straight bands,
+    some crossing each other, of one colour across their width (rope is shaded across it and twisted)."""
+    h, w = cloth.shape[:2]
+    canvas = np.ascontiguousarray(cloth * 255).astype(np.uint8)
+    for _ in range(int(rng.integers(4, 15))):
+        col = tuple(int(x) for x in _colour(rng, (0.0, 0.9), (0.1, 0.95)) * 255)
+        p = np.array([rng.uniform(-0.1, 1.1) * w, rng.uniform(-0.1, 1.1) * h])
+        ang, n, step = rng.uniform(0, 2 * math.pi), int(rng.integers(15, 120)), 5.0
+        bend = 0.0 if rng.random() < 0.3 else rng.uniform(0.005, 0.06)  # a straight band, or a curve
+        turn, pts = 0.0, [p.copy()]
+        for _ in range(n):
+            turn = 0.9 * turn + rng.normal(0.0, bend)
+            ang += turn
+            p = p + step * np.array([math.cos(ang), math.sin(ang)])
+            pts.append(p.copy())
+        line = np.round(np.array(pts) * 8).astype(np.int32)  # 3 fractional bits
+        ink = canvas.copy()
+        cv2.polylines(ink, [line], False, col, int(rng.integers(2, 15)), cv2.LINE_AA, shift=3)
+        a = rng.uniform(0.6, 1.0)  # printed ink lets some of the cloth through
+        canvas = cv2.addWeighted(ink, a, canvas, 1.0 - a, 0.0)
+    return canvas.astype(np.float32) / 255
 
 
 def _fabric(rng: np.random.Generator, img: np.ndarray, u: np.ndarray, v: np.ndarray, family: str) -> np.ndarray:

@@ -34,7 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--backgrounds", default=None, help="folder of background photos (replaces the cloths)")
     p.add_argument(
-        "--split", choices=SPLITS, default="train", help="train, train-wide (plus pinstripes and trays) or test"
+        "--split",
+        choices=SPLITS,
+        default="train",
+        help="train, train-wide (plus pinstripes and trays), train-wider (plus doodled cloth) or test",
     )
     p.add_argument("--crossings", default="0-8", help="N or LOW-HIGH, within 0-8")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (same files)")

@@ -39,10 +39,14 @@ from perception.synth.truth import (
 __all__ = ["SynthScene", "generate_scene", "write_dataset", "KINDS", "SPLITS", "FORMAT_VERSION", "SUBDIRS"]
 
 KINDS = ("one", "two-out", "two-in")
-SPLITS = ("train", "train-wide", "test")
-_POOLS = {  # split: (background families, distractor kinds)
+SPLITS = ("train", "train-wide", "train-wider", "test")
+_POOLS = {  # split: (background families, distractor kinds); a family named k times is drawn k times as often
     "train": (bgs.TRAIN_FAMILIES, dis.TRAIN_DISTRACTORS),
     "train-wide": (bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES, dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS),
+    "train-wider": (  # half the scenes on doodled cloth
+        bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES + bgs.WIDER_FAMILIES * 5,
+        dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS,
+    ),
     "test": (bgs.TEST_FAMILIES, dis.TEST_DISTRACTORS),
 }
 FORMAT_VERSION = "untangle.synth/1"
@@ -91,7 +95,8 @@ def generate_scene(
     """One scene of ``kind`` ("one", "two-out", "two-in") with a crossing count drawn from ``crossings``.
 
     ``split`` picks the background families and distractor kinds: "train", "train-wide" (the training ones
-    plus pinstriped cloth and slatted trays) or "test" (disjoint from both);
+    plus pinstriped cloth and slatted trays), "train-wider" (those, half the scenes on doodled cloth) or
+    "test" (disjoint from all of them);
     ``backgrounds`` (a folder of photos, or a list of their paths) replaces the procedural cloths.
     """
     if kind not in KINDS:

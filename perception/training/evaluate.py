@@ -183,11 +183,17 @@ TRACER_GRID = {
 
 @torch.inference_mode()
 def tune_tracer(
-    net: torch.nn.Module, source: Any, ids: Sequence[str] | None = None, grid: dict[str, Sequence] | None = None
+    net: torch.nn.Module,
+    source: Any,
+    ids: Sequence[str] | None = None,
+    grid: dict[str, Sequence] | None = None,
+    *,
+    told: bool = False,
 ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """The :class:`~perception.tracer.TraceDecoder` settings of most exact diagrams on the samples ``ids``
     (ties: the earlier setting in the grid), and the exact count of every setting tried. The net runs once
-    per image; each setting decodes its maps again."""
+    per image; each setting decodes its maps again. ``told``: each decode is told the image's true rope
+    count (``ropes=``), as the robot loop's decoder is, so the settings are the best for that use."""
     import itertools
 
     from perception.tracer import TraceDecoder
@@ -201,22 +207,28 @@ def tune_tracer(
     ids = list(source.ids if ids is None else ids)
     for sid in ids:
         s = source.sample(sid, gradient=False)
-        truth = source.scene(sid).diagram.canonical()
+        scene = source.scene(sid)
+        truth, ropes = scene.diagram.canonical(), (len(scene.ropes) if told else None)
         x = torch.from_numpy(np.ascontiguousarray(s.image)).permute(2, 0, 1)[None].float() / 255.0
         maps = rope_maps_of(net(x))
         for k, setting in enumerate(settings):
-            result = TraceDecoder(**setting)(maps)
+            result = TraceDecoder(**setting)(maps, ropes=ropes)
             scores[k] += result.scene is not None and result.scene.diagram.canonical() == truth
     net.train(was_training)
     best = max(range(len(settings)), key=lambda k: (scores[k], -k))
-    table = [{**st, "exact": sc, "images": len(ids)} for st, sc in zip(settings, scores)]
+    table = [
+        {**st, "exact": sc, "images": len(ids), **({"told": True} if told else {})} for st, sc in zip(settings, scores)
+    ]
     return settings[best], table
 
 
-def retune_tracer(weights: str | Path, data_dirs: Sequence[str | Path], *, limit: int | None = None) -> dict[str, Any]:
+def retune_tracer(
+    weights: str | Path, data_dirs: Sequence[str | Path], *, limit: int | None = None, told: bool = False
+) -> dict[str, Any]:
     """Tune the tracing decoder for a rope-maps weights file on validation folders and write the result
     into its JSON config (``decoder``, ``decoder_by_setting``, and ``metrics`` with those settings), as a
-    training run does at its end. Returns the settings chosen."""
+    training run does at its end; ``told`` as in :func:`tune_tracer` (for the robot loop's weights).
+    Returns the settings chosen."""
     import json
 
     from perception.models import load_model
@@ -229,7 +241,7 @@ def retune_tracer(weights: str | Path, data_dirs: Sequence[str | Path], *, limit
         raise PerceptionError(f"{weights} holds a {model.config['kind']} model, not a rope-maps model")
     source = ConcatSource([open_source(d) for d in data_dirs])
     ids = source.ids[:limit] if limit else source.ids
-    best, table = tune_tracer(model.net, source, ids)
+    best, table = tune_tracer(model.net, source, ids, told=told)
     cfg_path = weights.with_suffix(".json")
     cfg = json.loads(cfg_path.read_text())
     cfg["decoder"], cfg["decoder_by_setting"] = best, table
