@@ -13,6 +13,7 @@ OUT = Path(__file__).parent / "img" / "synth"
 EXAMPLES = [
     ("one-train", dict(kind="one", crossings=3, split="train"), 4),
     ("two-out-train", dict(kind="two-out", crossings=3, split="train"), 2),
+    ("one-wider", dict(kind="one", crossings=3, split="train-wider"), 4),
     ("two-in-test", dict(kind="two-in", crossings=4, split="test"), 3),
     ("one-test", dict(kind="one", crossings=5, split="test"), 8),
 ]
