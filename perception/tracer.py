@@ -143,7 +143,7 @@ class TraceDecoder:
     bend_limit: float = 70.0
     max_gap: float = 30.0
     max_join: float = 160.0
-    max_turn_join: float = 90.0
+    max_turn_join: float = 150.0
     end_radius: float = 10.0
     min_rope_area: int = 60
     min_piece: float = 4.0

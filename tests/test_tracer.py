@@ -140,6 +140,27 @@ def test_a_rope_hidden_in_the_middle_is_joined():
     assert r.scene.diagram.n_strands == 1
 
 
+def test_a_u_turn_hidden_under_an_object_is_joined():
+    """Two loose ends 120 px apart, side by side and pointing the same way, are one rope bent under an object."""
+    top = np.column_stack([np.linspace(60, 460, 100), np.full(100, 100.0)])
+    a = np.linspace(-np.pi / 2, np.pi / 2, 60)
+    bend = np.column_stack([460 + 60 * np.cos(a), 160 + 60 * np.sin(a)])
+    bottom = np.column_stack([np.linspace(460, 60, 100), np.full(100, 220.0)])
+    pts = np.vstack([top, bend[1:], bottom[1:]])
+    p = paint([np.column_stack([pts, np.zeros(len(pts))])])
+    maps = _maps(p)
+    rope = maps.rope.copy()
+    rope[:, 470:] = 0  # a box over the bend
+    r = TraceDecoder()(RopeMaps(rope, maps.direction, maps.overlap, maps.ends))
+    assert r.scene is not None and r.scene.diagram.n_strands == 1, r.warnings
+    assert (
+        TraceDecoder(max_turn_join=90.0)(
+            RopeMaps(rope, maps.direction, maps.overlap, maps.ends)
+        ).scene.diagram.n_strands
+        == 2
+    )
+
+
 def test_mirror_image_flips_every_crossing():
     p = paint([loop_rope()])
     maps = _maps(p)
