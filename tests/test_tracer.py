@@ -151,14 +151,10 @@ def test_a_u_turn_hidden_under_an_object_is_joined():
     maps = _maps(p)
     rope = maps.rope.copy()
     rope[:, 470:] = 0  # a box over the bend
-    r = TraceDecoder()(RopeMaps(rope, maps.direction, maps.overlap, maps.ends))
+    hidden = RopeMaps(rope, maps.direction, maps.overlap, maps.ends)
+    r = TraceDecoder()(hidden)
     assert r.scene is not None and r.scene.diagram.n_strands == 1, r.warnings
-    assert (
-        TraceDecoder(max_turn_join=90.0)(
-            RopeMaps(rope, maps.direction, maps.overlap, maps.ends)
-        ).scene.diagram.n_strands
-        == 2
-    )
+    assert TraceDecoder(max_turn_join=90.0)(hidden).scene.diagram.n_strands == 2  # the old limit: two ropes
 
 
 def test_mirror_image_flips_every_crossing():
