@@ -132,7 +132,10 @@ class TraceDecoder:
     ``min_stub`` the shortest (in rope widths) kept when one end is on the image border (an object's edge
     seen as rope); ``max_straight`` the straightness (:func:`_straightness`) below which a trace over ten
     widths long with no rope end at either end is a line of the cloth's pattern, not rope (0: none dropped);
-    ``min_rope_prob`` the least median rope probability along a trace that keeps it (0: all kept).
+    ``min_rope_prob`` the least median rope probability along a trace that keeps it (0: all kept);
+    ``max_rim_radius`` (px) the largest circle whose arc (``min_rim_arc`` degrees or more, points within
+    ``rim_fit`` of the radius of the circle) is dropped when no rope end lies at either of its ends and it
+    touches no other rope: the rim of a cup, a can or a plate seen from above (0: none dropped).
     """
 
     threshold: float = 0.5
@@ -151,6 +154,9 @@ class TraceDecoder:
     max_straight: float = 0.035
     close: int = 0
     min_rope_prob: float = 0.0
+    max_rim_radius: float = 45.0
+    min_rim_arc: float = 120.0
+    rim_fit: float = 0.05
     max_length: float = 6000.0
 
     def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
@@ -256,6 +262,10 @@ class TraceDecoder:
         lines = [k for k, p in enumerate(traces) if _length(p) > 10 * width and _straightness(p) < self.max_straight
                  and not self._at_start(p, starts, ("end",))]  # fmt: skip
         drop(lines, "dead straight line(s) with no rope end (the cloth's pattern)")
+        # an arc of a small circle with no rope end, touching no other rope, is the rim of a round object
+        rims = [k for k, p in enumerate(traces) if self._rim(p) and not self._at_start(p, starts, ("end",))
+                and not _touches(p, [o for o in traces if o is not p], width)]  # fmt: skip
+        drop(rims, f"circular arc(s) of radius under {self.max_rim_radius:g} px with no rope end (a rim)")
         if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
             prob = np.asarray(maps.rope, dtype=float)
             drop(
@@ -547,6 +557,19 @@ class TraceDecoder:
             joined = _Piece(np.vstack([qa.pts, qb.pts]), qa.head_loose, qb.tail_loose)
             pieces = [q for k, q in enumerate(pieces) if k not in (a, b)] + [joined]
 
+    def _rim(self, pts: np.ndarray) -> bool:
+        """Whether a polyline is an arc of a circle of radius at most ``max_rim_radius`` (see the class)."""
+        if self.max_rim_radius <= 0 or len(pts) < 5:
+            return False
+        fit = _circle(pts)
+        if fit is None:
+            return False
+        (cx, cy), r, rms = fit
+        if r > self.max_rim_radius or rms > self.rim_fit * r:
+            return False
+        turn = np.unwrap(np.arctan2(pts[:, 1] - cy, pts[:, 0] - cx))
+        return math.degrees(abs(turn[-1] - turn[0])) >= self.min_rim_arc
+
     def _at_start(self, pts: np.ndarray, starts: list[Start], kinds: tuple[str, ...] = ("end", "border")) -> bool:
         """Whether either end of a traced polyline is at a start of one of ``kinds``."""
         return any(s.kind in kinds and math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius
@@ -738,6 +761,22 @@ def _closed(pts: np.ndarray, radius: float) -> bool:
     """Whether a polyline comes back to where it began (ends within ``radius`` px, after going at least
     ``2 pi radius`` round): a ring."""
     return len(pts) > 2 and math.hypot(*(pts[-1] - pts[0])) <= radius and _length(pts) >= 2 * math.pi * radius
+
+
+def _circle(pts: np.ndarray) -> tuple[tuple[float, float], float, float] | None:
+    """The least-squares circle through the points (n, 2) (the algebraic fit: linear in the centre and
+    ``r^2 - |c|^2``): centre, radius and the RMS distance of the points from it; None for collinear points."""
+    x, y = pts[:, 0].astype(float), pts[:, 1].astype(float)
+    a = np.column_stack([x, y, np.ones_like(x)])
+    sol, _, rank, _ = np.linalg.lstsq(a, x * x + y * y, rcond=None)
+    if rank < 3:
+        return None
+    cx, cy = sol[0] / 2.0, sol[1] / 2.0
+    r2 = sol[2] + cx * cx + cy * cy
+    if r2 <= 0:
+        return None
+    r = math.sqrt(r2)
+    return (float(cx), float(cy)), r, float(np.sqrt(np.mean((np.hypot(x - cx, y - cy) - r) ** 2)))
 
 
 def _length(pts: np.ndarray) -> float:

@@ -280,6 +280,51 @@ def test_a_straight_line_or_a_border_stub_is_not_rope(a, b, warning, off):
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
 
 
+def _with_arc(maps: RopeMaps, centre: tuple[float, float], radius: float, turn: float, *, ends: bool = False,
+              width: int = 8) -> RopeMaps:  # fmt: skip
+    """The maps with an open arc of ``turn`` degrees of a circle painted in as rope (the part of a cup's or a
+    can's rim that the network took for rope), its tangent as direction, no overlap; ``ends``: with a rope
+    end in the end map at each tip (a short rope lying curled)."""
+    import cv2
+
+    arc = np.zeros(maps.shape, np.uint8)
+    c = (int(centre[0]), int(centre[1]))
+    cv2.ellipse(arc, c, (int(radius), int(radius)), 0, 0, turn, 1, width)
+    yy, xx = np.nonzero(arc)
+    phi = np.arctan2(yy - centre[1], xx - centre[0]) + np.pi / 2
+    rope, direction, tips = maps.rope.copy(), maps.direction.copy(), maps.ends.copy()
+    rope[yy, xx] = 1.0
+    direction[yy, xx] = np.stack([np.cos(2 * phi), np.sin(2 * phi)], axis=1)
+    if ends:
+        for a in (0.0, np.radians(turn)):
+            tip = (int(centre[0] + radius * np.cos(a)), int(centre[1] + radius * np.sin(a)))
+            cv2.circle(tips, tip, 8, 1.0, -1)
+    return RopeMaps(rope, direction, maps.overlap, tips)
+
+
+@pytest.mark.parametrize("radius, turn", [(20.0, 150.0), (30.0, 270.0), (42.0, 200.0)])
+def test_an_arc_of_a_small_circle_with_no_end_is_a_rim_not_rope(radius, turn):
+    """An open arc of a small circle, touching no rope and with no rope end at its tips, is the rim of a round
+    object: dropped with a warning, where with the rule off it is a second rope."""
+    p = paint([loop_rope()])
+    maps = _with_arc(_maps(p), (570.0, 240.0), radius, turn)
+    r = TraceDecoder()(maps)
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert any("circular arc" in w for w in r.warnings), r.warnings
+    kept = TraceDecoder(max_rim_radius=0.0)(maps)
+    assert kept.scene is not None and kept.scene.diagram.n_strands == 2
+
+
+@pytest.mark.parametrize("radius, turn, ends", [(30.0, 270.0, True), (80.0, 120.0, False), (40.0, 90.0, False)])
+def test_a_curled_rope_a_wide_arc_or_a_short_one_is_kept(radius, turn, ends):
+    """Rope ends at the tips (a short rope lying curled), a circle wider than a rim, or less than a third of a
+    turn: not a rim, kept as a second rope."""
+    p = paint([loop_rope()])
+    r = TraceDecoder()(_with_arc(_maps(p), (540.0, 200.0) if radius > 50 else (570.0, 240.0), radius, turn, ends=ends))
+    assert not any("circular arc" in w for w in r.warnings), r.warnings
+    assert r.scene is not None and r.scene.diagram.n_strands == 2, r.warnings
+
+
 def test_a_ring_that_touches_rope_is_kept():
     """A closed trace that meets other rope may be a rope's own loop (its tails traced apart): not dropped."""
     p = paint([loop_rope()])
