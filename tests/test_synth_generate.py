@@ -12,7 +12,7 @@ from perception.scene import arc_lengths
 from perception.synth import generate_scene
 from perception.synth.backgrounds import TEST_FAMILIES, TRAIN_FAMILIES, WIDE_FAMILIES, WIDER_FAMILIES, procedural
 from perception.synth.curves import footprint_half_length
-from perception.synth.distractors import TEST_DISTRACTORS, TRAIN_DISTRACTORS, WIDE_DISTRACTORS
+from perception.synth.distractors import ROUND_DISTRACTORS, TEST_DISTRACTORS, TRAIN_DISTRACTORS, WIDE_DISTRACTORS
 from perception.synth.truth import read_yolo, yolo_lines
 
 CASES = [("one", 0, 1), ("one", 3, 2), ("two-out", 2, 3), ("two-in", 4, 4), ("two-out", 1, 5), ("one", 5, 6)]
@@ -146,6 +146,27 @@ def test_the_wide_training_split_adds_pinstripes_and_trays_and_nothing_held_out(
     assert generate_scene(200, kind="one", crossings=(0, 1), split="train").meta["background"] in TRAIN_FAMILIES
     with pytest.raises(PerceptionError, match="split must be one of"):
         generate_scene(1, split="wide")
+
+
+def test_the_round_training_split_adds_plates_and_tape_and_nothing_held_out():
+    """Round objects with rims (not cans, not mugs) on the train-wide cloths; the plate is drawn and its
+    pixels are no rope; a roll of tape shows the cloth in its hole (no coverage at its centre)."""
+    from perception.synth.distractors import draw_object
+
+    allowed = set(TRAIN_DISTRACTORS + WIDE_DISTRACTORS + ROUND_DISTRACTORS)
+    assert not allowed & set(TEST_DISTRACTORS)
+    seen = []
+    for s in range(10):
+        sc = generate_scene(400 + s, kind="one", crossings=(0, 1), split="train-round")
+        assert sc.meta["background"] in TRAIN_FAMILIES + WIDE_FAMILIES
+        seen += sc.meta["distractors"]
+    assert set(seen) <= allowed and set(ROUND_DISTRACTORS) <= set(seen)
+    rng = np.random.default_rng(0)
+    rgb, cov, _ = draw_object(rng, "tape")
+    c = cov.shape[0] // 2
+    assert cov[c, c] == 0 and cov.max() == 1 and rgb.shape == cov.shape + (3,)
+    _, cov, _ = draw_object(rng, "plate")
+    assert cov[cov.shape[0] // 2, cov.shape[0] // 2] == 1
 
 
 def test_photo_backgrounds(tmp_path):

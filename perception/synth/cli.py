@@ -37,7 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--split",
         choices=SPLITS,
         default="train",
-        help="train, train-wide (plus pinstripes and trays), train-wider (plus doodled cloth) or test",
+        help="train, train-wide (plus pinstripes and trays), train-wider (plus doodled cloth), "
+        "train-round (plus plates and tape) or test",
     )
     p.add_argument("--crossings", default="0-8", help="N or LOW-HIGH, within 0-8")
     p.add_argument("--workers", type=int, default=1, help="parallel processes (same files)")

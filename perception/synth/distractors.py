@@ -1,5 +1,5 @@
 """Objects on the table seen from above: bottles and boxes for training (the ``"train-wide"`` split adds slatted
-trays), cans, mugs and books held out.
+trays, the ``"train-round"`` split plates and rolls of tape as well), cans, mugs and books held out.
 
 Each object is drawn as an RGB layer with a coverage mask; it is placed where it covers no crossing and
 no rope end (a keep-out mask), so the ground truth stays true. It may cover plain rope, and the caller
@@ -14,10 +14,15 @@ import math
 import cv2
 import numpy as np
 
-__all__ = ["TRAIN_DISTRACTORS", "WIDE_DISTRACTORS", "TEST_DISTRACTORS", "draw_object", "place_objects"]
+__all__ = [
+    "TRAIN_DISTRACTORS", "WIDE_DISTRACTORS", "ROUND_DISTRACTORS", "TEST_DISTRACTORS", "draw_object", "place_objects"
+]  # fmt: skip
 
 TRAIN_DISTRACTORS = ("bottle", "box")
 WIDE_DISTRACTORS = ("tray",)  # a box with dark slats across it
+#: session 16: round things with rims and rings (a plate, a roll of tape whose hole shows the cloth), none of
+#: them a can or a mug: the rim of a round object is an arc a rope map can take for rope
+ROUND_DISTRACTORS = ("plate", "tape")
 TEST_DISTRACTORS = ("can", "mug", "book")
 
 
@@ -76,6 +81,35 @@ def draw_object(rng: np.random.Generator, kind: str) -> tuple[np.ndarray, np.nda
                 cv2.line(canvas, (int(c - bw / 2) + 8, ty), (int(c + bw / 2) - 8, ty), (70, 70, 80), 1, cv2.LINE_AA)
             height = 1.5
         rgb = canvas.astype(np.float32) / 255
+    elif kind in ("plate", "tape"):
+        rad = rng.uniform(40, 75) if kind == "plate" else rng.uniform(22, 42)
+        s = int(2 * rad + 40)
+        c = s // 2
+        yy, xx = np.mgrid[0:s, 0:s].astype(np.float32)
+        rr = np.hypot(xx - c, yy - c) / rad
+        cov = np.zeros((s, s), np.float32)
+        cv2.circle(cov, (c, c), int(rad), 1.0, -1, cv2.LINE_AA)
+        if kind == "plate":  # a flat well, a raised rim (a bright band and a dark edge), sometimes a painted ring
+            base = _rgb(rng, (0.0, 0.5), (0.6, 0.97))
+            rgb = base * np.ones((s, s, 3), np.float32)
+            well = rng.uniform(0.6, 0.8)
+            rim = (rr > well) & (rr <= 1.0)
+            rgb[rim] *= 1.0 + 0.25 * np.sin(np.pi * (rr[rim] - well) / (1.0 - well))[:, None]
+            rgb[np.abs(rr - well) < 0.025] *= 0.7
+            if rng.random() < 0.6:
+                at, col = rng.uniform(well + 0.05, 0.95), _rgb(rng)
+                band = np.abs(rr - at) < rng.uniform(0.01, 0.035)
+                rgb[band] = col
+            height = 1.0
+        else:  # a roll of tape: an annulus of wound tape with faint turns, a cardboard core, the cloth in the hole
+            hole = rng.uniform(0.55, 0.75)
+            cov[rr < hole] = 0.0
+            base = _rgb(rng, (0.0, 0.9), (0.4, 0.95))
+            turns = 1.0 + 0.06 * np.sin(rr * rad * rng.uniform(1.0, 2.5))
+            rgb = base * turns[..., None] * np.ones((1, 1, 3), np.float32)
+            core = (rr >= hole) & (rr < hole + rng.uniform(0.06, 0.12))
+            rgb[core] = np.array([0.55, 0.42, 0.28], np.float32) * rng.uniform(0.7, 1.1)
+            height = 2.5
     else:  # can, mug: round, seen from above
         rad = rng.uniform(22, 40)
         s = int(2 * rad + 40)

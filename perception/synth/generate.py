@@ -39,13 +39,17 @@ from perception.synth.truth import (
 __all__ = ["SynthScene", "generate_scene", "write_dataset", "KINDS", "SPLITS", "FORMAT_VERSION", "SUBDIRS"]
 
 KINDS = ("one", "two-out", "two-in")
-SPLITS = ("train", "train-wide", "train-wider", "test")
+SPLITS = ("train", "train-wide", "train-wider", "train-round", "test")
 _POOLS = {  # split: (background families, distractor kinds); a family named k times is drawn k times as often
     "train": (bgs.TRAIN_FAMILIES, dis.TRAIN_DISTRACTORS),
     "train-wide": (bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES, dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS),
     "train-wider": (  # half the scenes on doodled cloth
         bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES + bgs.WIDER_FAMILIES * 5,
         dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS,
+    ),
+    "train-round": (  # plates and rolls of tape: most objects drawn are round
+        bgs.TRAIN_FAMILIES + bgs.WIDE_FAMILIES,
+        dis.TRAIN_DISTRACTORS + dis.WIDE_DISTRACTORS + dis.ROUND_DISTRACTORS * 3,
     ),
     "test": (bgs.TEST_FAMILIES, dis.TEST_DISTRACTORS),
 }
@@ -95,8 +99,8 @@ def generate_scene(
     """One scene of ``kind`` ("one", "two-out", "two-in") with a crossing count drawn from ``crossings``.
 
     ``split`` picks the background families and distractor kinds: "train", "train-wide" (the training ones
-    plus pinstriped cloth and slatted trays), "train-wider" (those, half the scenes on doodled cloth) or
-    "test" (disjoint from all of them);
+    plus pinstriped cloth and slatted trays), "train-wider" (those, half the scenes on doodled cloth),
+    "train-round" (the train-wide ones, most objects plates and rolls of tape) or "test" (disjoint from all);
     ``backgrounds`` (a folder of photos, or a list of their paths) replaces the procedural cloths.
     """
     if kind not in KINDS:
