@@ -135,7 +135,8 @@ class TraceDecoder:
     ``min_rope_prob`` the least median rope probability along a trace that keeps it (0: all kept);
     ``max_rim_radius`` (px) the largest circle whose arc (``min_rim_arc`` degrees or more, points within
     ``rim_fit`` of the radius of the circle) is dropped when no rope end lies at either of its ends and it
-    touches no other rope: the rim of a cup, a can or a plate seen from above (0: none dropped).
+    touches no other rope or is open with both ends loose (neither at the border): the rim of a cup, a can or
+    a plate seen from above (0: none dropped).
     """
 
     threshold: float = 0.5
@@ -262,9 +263,11 @@ class TraceDecoder:
         lines = [k for k, p in enumerate(traces) if _length(p) > 10 * width and _straightness(p) < self.max_straight
                  and not self._at_start(p, starts, ("end",))]  # fmt: skip
         drop(lines, "dead straight line(s) with no rope end (the cloth's pattern)")
-        # an arc of a small circle with no rope end, touching no other rope, is the rim of a round object
+        # an arc of a small circle with no rope end is the rim of a round object; one that touches other rope
+        # only if it is open and neither of its ends is at the border (a closed one may be rope's own loop)
         rims = [k for k, p in enumerate(traces) if self._rim(p) and not self._at_start(p, starts, ("end",))
-                and not _touches(p, [o for o in traces if o is not p], width)]  # fmt: skip
+                and (not _touches(p, [o for o in traces if o is not p], width)
+                     or not (self._at_start(p, starts) or _closed(p, self.end_radius)))]  # fmt: skip
         drop(rims, f"circular arc(s) of radius under {self.max_rim_radius:g} px with no rope end (a rim)")
         if self.min_rope_prob > 0:  # and a trace along which the rope map is unsure is cloth, not rope
             prob = np.asarray(maps.rope, dtype=float)

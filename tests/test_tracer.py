@@ -280,23 +280,23 @@ def test_a_straight_line_or_a_border_stub_is_not_rope(a, b, warning, off):
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
 
 
-def _with_arc(maps: RopeMaps, centre: tuple[float, float], radius: float, turn: float, *, ends: bool = False,
-              width: int = 8) -> RopeMaps:  # fmt: skip
-    """The maps with an open arc of ``turn`` degrees of a circle painted in as rope (the part of a cup's or a
-    can's rim that the network took for rope), its tangent as direction, no overlap; ``ends``: with a rope
-    end in the end map at each tip (a short rope lying curled)."""
+def _with_arc(maps: RopeMaps, centre: tuple[float, float], radius: float, turn: float, *, start: float = 0.0,
+              ends: bool = False, width: int = 8) -> RopeMaps:  # fmt: skip
+    """The maps with an open arc of ``turn`` degrees of a circle, from ``start`` degrees (clockwise from +x),
+    painted in as rope (the part of a cup's or a can's rim that the network took for rope), its tangent as
+    direction, no overlap; ``ends``: with a rope end in the end map at each tip (a short rope lying curled)."""
     import cv2
 
     arc = np.zeros(maps.shape, np.uint8)
     c = (int(centre[0]), int(centre[1]))
-    cv2.ellipse(arc, c, (int(radius), int(radius)), 0, 0, turn, 1, width)
+    cv2.ellipse(arc, c, (int(radius), int(radius)), 0, start, start + turn, 1, width)
     yy, xx = np.nonzero(arc)
     phi = np.arctan2(yy - centre[1], xx - centre[0]) + np.pi / 2
     rope, direction, tips = maps.rope.copy(), maps.direction.copy(), maps.ends.copy()
     rope[yy, xx] = 1.0
     direction[yy, xx] = np.stack([np.cos(2 * phi), np.sin(2 * phi)], axis=1)
     if ends:
-        for a in (0.0, np.radians(turn)):
+        for a in (np.radians(start), np.radians(start + turn)):
             tip = (int(centre[0] + radius * np.cos(a)), int(centre[1] + radius * np.sin(a)))
             cv2.circle(tips, tip, 8, 1.0, -1)
     return RopeMaps(rope, direction, maps.overlap, tips)
@@ -313,6 +313,18 @@ def test_an_arc_of_a_small_circle_with_no_end_is_a_rim_not_rope(radius, turn):
     assert any("circular arc" in w for w in r.warnings), r.warnings
     kept = TraceDecoder(max_rim_radius=0.0)(maps)
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
+
+
+def test_a_rim_beside_the_rope_is_dropped_when_its_ends_are_loose():
+    """A can's rim whose side touches the rope (its ends loose, at no rope end and not at the border) is
+    dropped too; with the rule off it is a second rope."""
+    p = paint([loop_rope()])
+    maps = _with_arc(_maps(p), (470.0, 128.0), 30.0, 270.0, start=135.0)  # the arc's top on the rope
+    r = TraceDecoder()(maps)
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert any("circular arc" in w for w in r.warnings), r.warnings
+    kept = TraceDecoder(max_rim_radius=0.0)(maps)
+    assert kept.scene is not None and kept.scene.diagram != r.scene.diagram
 
 
 @pytest.mark.parametrize("radius, turn, ends", [(30.0, 270.0, True), (80.0, 120.0, False), (40.0, 90.0, False)])
