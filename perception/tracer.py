@@ -15,7 +15,8 @@ followed through the image (docs/tracing.md has the details and the limits):
 3. *Rope no trace reached* (an end the end map missed, a stretch between two objects) is traced both ways
    from its middle; then loose ends that face each other across a gap (rope under an object) are joined.
    What is not rope is dropped, with a warning: specks, closed rings touching no other rope (a can's rim),
-   short stubs at the border, dead straight lines with no rope end (a plaid's lines). No trace passes one
+   open arcs of a small circle with no rope end (the part of a rim that was traced), short stubs at the
+   border, dead straight lines with no rope end (a plaid's lines). No trace passes one
    spot a third time (a rope crosses a place at most twice).
 4. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` of the
    direction map with the trace's own direction (1 on the upper passage); :meth:`Scene.from_polylines`
