@@ -149,8 +149,8 @@ def test_the_wide_training_split_adds_pinstripes_and_trays_and_nothing_held_out(
 
 
 def test_the_round_training_split_adds_plates_and_tape_and_nothing_held_out():
-    """Round objects with rims (not cans, not mugs) on the train-wide cloths; the plate is drawn and its
-    pixels are no rope; a roll of tape shows the cloth in its hole (no coverage at its centre)."""
+    """Round objects with rims (not cans, not mugs) on the train-wide cloths, both drawn; a roll of tape shows
+    the cloth in its hole (no coverage at its centre), a plate covers its middle."""
     from perception.synth.distractors import draw_object
 
     allowed = set(TRAIN_DISTRACTORS + WIDE_DISTRACTORS + ROUND_DISTRACTORS)

@@ -224,20 +224,33 @@ def test_crossings_carry_the_direction_maps_confidence():
     assert any("crossing 1: the direction map hardly tells" in w for w in unsure.warnings)
 
 
-def _with_ring(maps: RopeMaps, centre: tuple[float, float], radius: float, width: int = 10, tilt: float = 0.0
-               ) -> RopeMaps:  # fmt: skip
-    """The maps with a ring painted in (a can's rim the network took for rope): rope along a circle, with the
-    circle's tangent turned by ``tilt`` degrees as direction, no overlap and no end."""
+def _with_arc(maps: RopeMaps, centre: tuple[float, float], radius: float, turn: float, *, start: float = 0.0,
+              ends: bool = False, width: int = 8, tilt: float = 0.0) -> RopeMaps:  # fmt: skip
+    """The maps with an arc of ``turn`` degrees of a circle, from ``start`` degrees (clockwise from +x), painted
+    in as rope (the part of a cup's or a can's rim that the network took for rope), the circle's tangent turned
+    by ``tilt`` degrees as direction, no overlap; ``ends``: with a rope end in the end map at each tip (a short
+    rope lying curled)."""
     import cv2
 
-    ring = np.zeros(maps.shape, np.uint8)
-    cv2.circle(ring, (int(centre[0]), int(centre[1])), int(radius), 1, width)
-    yy, xx = np.nonzero(ring)
+    arc = np.zeros(maps.shape, np.uint8)
+    c = (int(centre[0]), int(centre[1]))
+    cv2.ellipse(arc, c, (int(radius), int(radius)), 0, start, start + turn, 1, width)
+    yy, xx = np.nonzero(arc)
     phi = np.arctan2(yy - centre[1], xx - centre[0]) + np.pi / 2 + np.radians(tilt)  # the tangent, turned
-    rope, direction = maps.rope.copy(), maps.direction.copy()
+    rope, direction, tips = maps.rope.copy(), maps.direction.copy(), maps.ends.copy()
     rope[yy, xx] = 1.0
     direction[yy, xx] = np.stack([np.cos(2 * phi), np.sin(2 * phi)], axis=1)
-    return RopeMaps(rope, direction, maps.overlap, maps.ends)
+    if ends:
+        for a in (np.radians(start), np.radians(start + turn)):
+            tip = (int(centre[0] + radius * np.cos(a)), int(centre[1] + radius * np.sin(a)))
+            cv2.circle(tips, tip, 8, 1.0, -1)
+    return RopeMaps(rope, direction, maps.overlap, tips)
+
+
+def _with_ring(maps: RopeMaps, centre: tuple[float, float], radius: float, width: int = 10, tilt: float = 0.0
+               ) -> RopeMaps:  # fmt: skip
+    """The maps with a whole ring painted in (a can's rim the network took for rope), no overlap and no end."""
+    return _with_arc(maps, centre, radius, 360.0, width=width, tilt=tilt)
 
 
 @pytest.mark.parametrize("radius, tilt", [(22.0, 0.0), (40.0, 0.0), (30.0, 10.0), (30.0, 20.0)])
@@ -278,28 +291,6 @@ def test_a_straight_line_or_a_border_stub_is_not_rope(a, b, warning, off):
     assert any(warning in w for w in r.warnings), r.warnings
     kept = TraceDecoder(**off)(_with_line(_maps(p), a, b))  # with the rule off it is a second rope
     assert kept.scene is not None and kept.scene.diagram.n_strands == 2
-
-
-def _with_arc(maps: RopeMaps, centre: tuple[float, float], radius: float, turn: float, *, start: float = 0.0,
-              ends: bool = False, width: int = 8) -> RopeMaps:  # fmt: skip
-    """The maps with an open arc of ``turn`` degrees of a circle, from ``start`` degrees (clockwise from +x),
-    painted in as rope (the part of a cup's or a can's rim that the network took for rope), its tangent as
-    direction, no overlap; ``ends``: with a rope end in the end map at each tip (a short rope lying curled)."""
-    import cv2
-
-    arc = np.zeros(maps.shape, np.uint8)
-    c = (int(centre[0]), int(centre[1]))
-    cv2.ellipse(arc, c, (int(radius), int(radius)), 0, start, start + turn, 1, width)
-    yy, xx = np.nonzero(arc)
-    phi = np.arctan2(yy - centre[1], xx - centre[0]) + np.pi / 2
-    rope, direction, tips = maps.rope.copy(), maps.direction.copy(), maps.ends.copy()
-    rope[yy, xx] = 1.0
-    direction[yy, xx] = np.stack([np.cos(2 * phi), np.sin(2 * phi)], axis=1)
-    if ends:
-        for a in (np.radians(start), np.radians(start + turn)):
-            tip = (int(centre[0] + radius * np.cos(a)), int(centre[1] + radius * np.sin(a)))
-            cv2.circle(tips, tip, 8, 1.0, -1)
-    return RopeMaps(rope, direction, maps.overlap, tips)
 
 
 @pytest.mark.parametrize("radius, turn", [(20.0, 150.0), (30.0, 270.0), (42.0, 200.0)])
