@@ -137,7 +137,15 @@ class TraceDecoder:
     ``max_rim_radius`` (px) the largest circle whose arc (``min_rim_arc`` degrees or more, points within
     ``rim_fit`` of the radius of the circle) is dropped when no rope end lies at either of its ends and it
     touches no other rope or is open with both ends loose (neither at the border): the rim of a cup, a can or
-    a plate seen from above (0: none dropped).
+    a plate seen from above (0: none dropped). ``max_loop_gap`` and ``loop_reach`` (rope widths) find a loop a
+    trace skipped by taking the other passage's way out of a sharp crossing: a piece loose at both ends, its
+    ends within ``max_loop_gap`` of each other and within ``loop_reach`` of one spot inside another piece, is
+    spliced in there (:meth:`_splice_loops`; 0: none). ``graze`` (in ``end_radius``) joins a loose end to the
+    border end of another piece when it lies within ``end_radius`` of that piece's first ``graze`` radii: a
+    rope that touches the border stops the first trace there, and the second, finding that start taken, is
+    lost beside it (0: never). ``thin`` drops a trace shorter than ``thin_length`` rope widths and thinner
+    than ``thin`` times the rope's width, even with a rope end on it: a speck or a thread of the cloth that the
+    end map marks too (1: none dropped).
     """
 
     threshold: float = 0.5
@@ -160,6 +168,11 @@ class TraceDecoder:
     min_rim_arc: float = 120.0
     rim_fit: float = 0.05
     max_length: float = 6000.0
+    max_loop_gap: float = 3.0
+    loop_reach: float = 1.5
+    graze: float = 2.0
+    thin: float = 0.6
+    thin_length: float = 8.0
 
     def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
         """Decode one image's maps. ``ropes``, when the caller knows it (a robot knows what lies on its table),
@@ -236,7 +249,9 @@ class TraceDecoder:
         rings = [q for q in pieces if q.head_loose and q.tail_loose and _closed(q.pts, self.end_radius)
                  and not _touches(q.pts, [o.pts for o in pieces if o is not q], field.width_along(q.pts))]  # fmt: skip
         pieces = [q for q in pieces if not any(q is r for r in rings)]  # before they are joined to rope
-        traces, dangling = self._join(pieces)
+        if self.max_loop_gap > 0:
+            pieces = self._splice_loops(pieces, field)
+        traces, dangling = self._join(pieces, (w, h))
         width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
 
         def drop(bad: list[int], what: str | None) -> None:
@@ -250,6 +265,12 @@ class TraceDecoder:
         # a short stretch loose at both ends, after joining, is a speck the rope map took for rope
         drop([k for k, p in enumerate(traces) if dangling[k] and _length(p) < self.min_piece * width
               and not self._at_start(p, starts)], "short piece(s) of rope with no end in view")  # fmt: skip
+        # a short trace much thinner than the rope is a speck or a thread of the cloth's pattern, even where the
+        # end map marks an end on it
+        if self.thin < 1.0 and traces:  # (the rope's width: along all traced rope, the long traces weigh most)
+            rope_width = field.width_along(np.vstack(traces))
+            drop([k for k, p in enumerate(traces) if _length(p) < self.thin_length * rope_width
+                  and field.width_along(p) < self.thin * rope_width], "short thin trace(s)")  # fmt: skip
         # a rope has ends: a closed ring with none, touching no other rope, is the rim of a can, a plate
         closed = [k for k, p in enumerate(traces) if dangling[k] and _closed(p, self.end_radius)
                   and not self._at_start(p, starts)
@@ -528,7 +549,51 @@ class TraceDecoder:
                     return q, (u if u @ r >= 0 else -u)
         return None
 
-    def _join(self, pieces: list[_Piece]) -> tuple[list[np.ndarray], list[bool]]:
+    def _splice_loops(self, pieces: list[_Piece], f: _Field) -> list[_Piece]:
+        """The pieces with each skipped loop put back into the trace it was skipped from.
+
+        Where two passages meet at a sharp angle a trace can take the other one's way out, skipping the loop
+        between the rope's two passes of that crossing; the loop is then traced from its middle and stops,
+        loose at both ends, where it meets the trace. A piece loose at both ends whose ends lie within
+        ``max_loop_gap`` rope widths of each other and within ``loop_reach`` widths of one spot inside another
+        piece (not near its ends) is spliced into that piece there, entered at the end that continues its
+        heading."""
+        out = list(pieces)
+        width = float(np.median([f.width_along(q.pts) for q in out])) if out else 8.0
+        changed = True
+        while changed:
+            changed = False
+            for k, q in enumerate(out):
+                if not (q.head_loose and q.tail_loose) or len(q.pts) < 5:
+                    continue
+                a, b = q.pts[0], q.pts[-1]
+                if math.hypot(*(a - b)) > self.max_loop_gap * width:
+                    continue
+                mid = 0.5 * (a + b)
+                best = None
+                for j, t in enumerate(out):
+                    if j == k or len(t.pts) < 5:
+                        continue
+                    d = np.hypot(t.pts[:, 0] - mid[0], t.pts[:, 1] - mid[1])
+                    i = int(np.argmin(d))
+                    far = min(_length(t.pts[: i + 1]), _length(t.pts[i:]))
+                    if d[i] <= self.loop_reach * width and far > 2 * width and (best is None or d[i] < best[0]):
+                        best = (float(d[i]), j, i)
+                if best is None:
+                    continue
+                _, j, i = best
+                t = out[j]
+                heading = t.pts[min(i + 2, len(t.pts) - 1)] - t.pts[max(i - 2, 0)]
+                # enter the loop at the end whose way in (against its outward direction) continues the heading
+                loop = q.pts if -(q.outward(False) @ heading) >= -(q.outward(True) @ heading) else q.pts[::-1]
+                pts = np.vstack([t.pts[: i + 1], loop, t.pts[i + 1 :]])
+                out[j] = _Piece(pts, t.head_loose, t.tail_loose)
+                del out[k]
+                changed = True
+                break
+        return out
+
+    def _join(self, pieces: list[_Piece], size: tuple[int, int] | None = None) -> tuple[list[np.ndarray], list[bool]]:
         """Join pieces whose loose ends face each other across a gap (rope hidden under an object); the
         joined polylines, and whether each still has a loose end."""
         pieces = list(pieces)
@@ -553,11 +618,31 @@ class TraceDecoder:
                         continue
                     if best is None or dist < best[0]:
                         best = (dist, a, ta, b, tb)
+            cut = 0
+            if best is None and self.graze > 0 and size is not None:
+                # a rope that grazes the border: the trace that came first stopped at the border start there,
+                # and the one that came next, finding it taken, ran on along the first and stopped beside it.
+                # It is joined where it stopped, the first cut back to that point (no doubling back)
+                for a, ta in ends:
+                    pa = pieces[a].end(ta)
+                    for b, q in enumerate(pieces):
+                        for tb in (False, True):
+                            if b == a or q.loose(tb) or not _at_border(q.end(tb)[None], *size):
+                                continue
+                            pts = q.pts[::-1] if tb else q.pts  # from the border end
+                            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+                            near = np.flatnonzero(arc <= self.graze * self.end_radius)
+                            d = np.hypot(*(pts[near] - pa).T)
+                            i = int(np.argmin(d))
+                            if d[i] <= self.end_radius and (best is None or d[i] < best[0]):
+                                best, cut = (float(d[i]), a, ta, b, tb), int(near[i])
             if best is None:
                 return [q.pts for q in pieces], [q.head_loose or q.tail_loose for q in pieces]
             _, a, ta, b, tb = best
             qa = pieces[a] if ta else pieces[a].reversed()  # qa ends at the joint
             qb = pieces[b].reversed() if tb else pieces[b]  # qb starts at it
+            if cut:
+                qb = _Piece(qb.pts[cut:], qb.head_loose, qb.tail_loose)
             joined = _Piece(np.vstack([qa.pts, qb.pts]), qa.head_loose, qb.tail_loose)
             pieces = [q for k, q in enumerate(pieces) if k not in (a, b)] + [joined]
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 from paint import loop_rope, paint, random_painted, two_ropes
@@ -13,7 +14,7 @@ from perception.oracle import OracleRopeMaps
 from perception.rope_maps import RopeMaps, direction_map, doubled_angle, overlap_map
 from perception.scene import Scene
 from perception.trace_pipeline import TracePipeline
-from perception.tracer import RETRACE_SETTINGS, TraceDecoder, find_starts
+from perception.tracer import RETRACE_SETTINGS, TraceDecoder, _Field, _Piece, find_starts
 
 
 def _maps(p) -> RopeMaps:
@@ -155,6 +156,64 @@ def test_a_u_turn_hidden_under_an_object_is_joined():
     r = TraceDecoder()(hidden)
     assert r.scene is not None and r.scene.diagram.n_strands == 1, r.warnings
     assert TraceDecoder(max_turn_join=90.0)(hidden).scene.diagram.n_strands == 2  # the old limit: two ropes
+
+
+def _field(polylines: list[np.ndarray], size: tuple[int, int] = (320, 640), width: int = 9):
+    """The tracer's view (:class:`perception.tracer._Field`) of ropes drawn as lines ``width`` px wide."""
+    mask = np.zeros(size, np.uint8)
+    for q in polylines:
+        cv2.polylines(mask, [np.round(q).astype(np.int32)], False, 1, width)
+    z = np.zeros(size)
+    return _Field(mask.astype(bool), z, z, z.astype(bool), z.astype(bool))
+
+
+def test_a_skipped_loop_is_spliced_back_into_its_trace():
+    """A trace that took the other passage's way out of a crossing left the loop between the rope's two passes
+    of it, traced from its middle and loose at both ends beside the trace: it goes back in there."""
+    line = np.column_stack([np.linspace(20, 300, 95), np.full(95, 200.0)])  # start to start: whole
+    a = np.linspace(0.15, 2 * np.pi - 0.15, 80)  # the loop above the line, its ends a few px off it
+    loop = np.column_stack([160 + 50 * np.sin(a), 150 + 50 * np.cos(a)])
+    loop = loop + [0.0, 200.0 - 6.0 - loop[0, 1]]
+    pieces = [_Piece(line, False, False), _Piece(loop, True, True)]
+    field = _field([line, loop])
+    out = TraceDecoder()._splice_loops(pieces, field)
+    assert len(out) == 1 and not (out[0].head_loose or out[0].tail_loose)
+    pts = out[0].pts
+    assert len(pts) == len(line) + len(loop) and np.allclose(pts[0], line[0]) and np.allclose(pts[-1], line[-1])
+    mid = 0.5 * (loop[0] + loop[-1])
+    k = int(np.argmin(np.hypot(*(line - mid).T)))  # entered where the line passes the loop's ends, at the end
+    assert np.allclose(pts[k + 1], loop[0])  # whose way in continues the line's heading (rightwards)
+    assert len(TraceDecoder(max_loop_gap=0)._join(pieces)[0]) == 2  # not spliced: two ropes
+
+
+def test_a_rope_that_grazes_the_border_stays_one_rope():
+    """The first trace stops at the border start where the rope touches the top edge; the second, finding it
+    taken, runs on along the first and is lost there: joined at that spot, the first cut back to it."""
+    first = np.column_stack([np.linspace(150, 300, 60), np.linspace(0, 150, 60)])  # from the border start
+    second = np.column_stack([np.linspace(20, 150, 50), np.linspace(150, 2, 50)])
+    second = np.vstack([second, first[1:4] + [0.0, 1.0]])  # ran along the first for three steps
+    pieces = [_Piece(first, False, False), _Piece(second, False, True)]
+    traces, dangling = TraceDecoder()._join(pieces, (640, 320))
+    assert len(traces) == 1 and dangling == [False]
+    joined = traces[0]
+    assert np.allclose(joined[0], second[0]) and np.allclose(joined[-1], first[-1])
+    back = np.diff(joined[:, 0]) < -1e-9  # no doubling back at the joint: x only grows along the joined rope
+    assert not back.any()
+    assert len(TraceDecoder(graze=0)._join(pieces, (640, 320))[0]) == 2
+
+
+def test_a_thin_speck_with_an_end_blob_is_dropped():
+    """A short stroke a third of the rope's width, which the end map marks as a rope end, is not rope."""
+    p = paint([loop_rope()])
+    maps = _maps(p)
+    rope, ends, direction = maps.rope.copy(), maps.ends.copy(), maps.direction.copy()
+    cv2.line(rope, (250, 290), (300, 290), 1.0, 3)
+    direction[287:294, 248:303] = [1.0, 0.0]  # running along x
+    cv2.circle(ends, (250, 290), 4, 1.0, -1)
+    speck = RopeMaps(rope, direction, maps.overlap, ends)
+    r = TraceDecoder()(speck)
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert TraceDecoder(thin=1.0)(speck).scene.diagram.n_strands == 2  # kept: a second rope
 
 
 def test_mirror_image_flips_every_crossing():
