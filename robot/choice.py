@@ -71,8 +71,10 @@ __all__ = [
 ARM_COSTS = "r1=1,r2=2.5"
 #: how far (px) a view recovery draws the rope back toward the middle of the view
 RECOVERY_PULL_PX = 120.0
-#: where along the rope (px from the border) a view recovery grasps it, tried in this order
-RECOVERY_GRASP_PX = (40.0, 70.0, 100.0)
+#: where along the rope (px from the border) a view recovery grasps it, tried in this order: the farther ones when
+#: the rope runs out of view where the arm does not reach (a tail leaving the bottom border in front of the
+#: robot's base stopped a session-16 episode at 4 crossings with every point up to 100 px out of reach)
+RECOVERY_GRASP_PX = (40.0, 70.0, 100.0, 150.0, 200.0)
 #: a reach recovery grasps rope at least this far (px) inside the reach mask, ...
 REACH_INSET_PX = 20.0
 #: ... at points this far apart along the rope (px)

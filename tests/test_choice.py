@@ -194,6 +194,10 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
         centre = np.array([(w - 1) / 2, (h - 1) / 2])
         assert np.linalg.norm(np.subtract(drag.target, centre)) < np.linalg.norm(np.subtract(drag.grasp, centre)) - 50
         assert drag.to_json()["rule"] == "view-recovery"
+        yy, xx = np.mgrid[0:h, 0:w]
+        reach = np.hypot(xx - border[0], yy - border[1]) > 120.0  # the arm reaches no rope near the border
+        far = view_recovery(scene, world, mask=reach, lift=0.1)
+        assert far is not None and math.dist(far.grasp, border) == pytest.approx(150.0, abs=3.0)
         world.remove_ropes()
         inside = np.column_stack([np.full(40, 0.5), np.linspace(-0.2, 0.2, 40), np.full(40, 0.006)])
         world.add_rope(inside, RopeSpec(length=0.39))
