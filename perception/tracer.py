@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,6 +96,23 @@ def find_starts(
     return out
 
 
+def _mask_arcs(mask: np.ndarray, p: tuple[float, float], radius: float) -> int:
+    """How many separate stretches of the mask the circle of ``radius`` px round ``p`` runs through (0 when
+    all of it is on the mask; the image outside counts as off it): a rope that ends inside the circle
+    crosses it once, one that passes through it twice."""
+    n = max(24, int(2 * math.pi * radius))
+    a = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    x = np.round(p[0] + radius * np.cos(a)).astype(int)
+    y = np.round(p[1] + radius * np.sin(a)).astype(int)
+    h, w = mask.shape
+    inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+    v = np.zeros(n, bool)
+    v[inside] = mask[y[inside], x[inside]] > 0
+    if v.all():
+        return 0
+    return int(np.sum(v & ~np.roll(v, 1)))
+
+
 #: the settings :class:`TraceDecoder` tries, in this order, when it is told how many ropes are in view and its
 #: own find another number: finer steps that hold their heading through sharper turns under a crossing first
 #: (the compact tangles of the simulation cross at acute angles), measured on the simulation's frames
@@ -145,7 +163,11 @@ class TraceDecoder:
     rope that touches the border stops the first trace there, and the second, finding that start taken, is
     lost beside it (0: never). ``thin`` drops a trace shorter than ``thin_length`` rope widths and thinner
     than ``thin`` times the rope's width, even with a rope end on it: a speck or a thread of the cloth that the
-    end map marks too (1: none dropped).
+    end map marks too (1: none dropped). ``cap_end`` and ``cap_stop`` keep a rope end the end map marks too
+    weakly to start a trace from being joined to other rope: a loose end is not joined when the end map
+    within 6 px of it exceeds ``cap_end`` and the rope mask ends there (the circle of ``cap_stop`` rope
+    widths round it crosses the mask once: rope that passes, or a crossing, crosses it more often); without
+    this, two ropes whose ends the end map missed are joined into one (0: never).
     """
 
     threshold: float = 0.5
@@ -173,6 +195,8 @@ class TraceDecoder:
     graze: float = 2.0
     thin: float = 0.6
     thin_length: float = 8.0
+    cap_end: float = 0.5
+    cap_stop: float = 1.5
 
     def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
         """Decode one image's maps. ``ropes``, when the caller knows it (a robot knows what lies on its table),
@@ -251,7 +275,21 @@ class TraceDecoder:
         pieces = [q for q in pieces if not any(q is r for r in rings)]  # before they are joined to rope
         if self.max_loop_gap > 0:
             pieces = self._splice_loops(pieces, field)
-        traces, dangling = self._join(pieces, (w, h))
+        capped = None
+        if self.cap_end > 0 and pieces:
+            ends_map = np.asarray(maps.ends, dtype=float)
+            reach = self.cap_stop * float(np.median([field.width_along(q.pts) for q in pieces]))
+
+            judged: dict[tuple[int, int], bool] = {}  # (the joining asks again for every end each round)
+
+            def capped(p: np.ndarray) -> bool:  # a loose end where the rope ends (see the class)
+                x, y = round(float(p[0])), round(float(p[1]))
+                if (x, y) not in judged:
+                    win = ends_map[max(0, y - 6) : y + 7, max(0, x - 6) : x + 7]
+                    judged[x, y] = bool(win.size and win.max() > self.cap_end and _mask_arcs(mask, (x, y), reach) == 1)
+                return judged[x, y]
+
+        traces, dangling = self._join(pieces, (w, h), capped)
         width = float(np.median([field.width_along(p) for p in traces])) if traces else 0.0
 
         def drop(bad: list[int], what: str | None) -> None:
@@ -593,12 +631,15 @@ class TraceDecoder:
                 break
         return out
 
-    def _join(self, pieces: list[_Piece], size: tuple[int, int] | None = None) -> tuple[list[np.ndarray], list[bool]]:
+    def _join(self, pieces: list[_Piece], size: tuple[int, int] | None = None,
+              capped: Callable[[np.ndarray], bool] | None = None) -> tuple[list[np.ndarray], list[bool]]:  # fmt: skip
         """Join pieces whose loose ends face each other across a gap (rope hidden under an object); the
-        joined polylines, and whether each still has a loose end."""
+        joined polylines, and whether each still has a loose end. A loose end for which ``capped`` is true
+        is a rope end: it is never joined (but stays loose)."""
         pieces = list(pieces)
         while True:
-            ends = [(k, tail) for k, q in enumerate(pieces) for tail in (False, True) if q.loose(tail)]
+            ends = [(k, tail) for k, q in enumerate(pieces) for tail in (False, True) if q.loose(tail)
+                    and (capped is None or not capped(q.end(tail)))]  # fmt: skip
             best = None
             for ia, (a, ta) in enumerate(ends):
                 for b, tb in ends[ia + 1 :]:

@@ -216,6 +216,22 @@ def test_a_thin_speck_with_an_end_blob_is_dropped():
     assert TraceDecoder(thin=1.0)(speck).scene.diagram.n_strands == 2  # kept: a second rope
 
 
+def test_two_ropes_whose_ends_the_end_map_hardly_marks_stay_two():
+    """Two ropes end 80 px apart, facing each other, where the end map marks their ends below the threshold
+    that starts a trace: the traces stop loose there. The mask ends there and the end map still says end, so
+    they are not joined into one rope across the gap."""
+    a = np.column_stack([np.linspace(100, 250, 40), np.full(40, 160.0), np.zeros(40)])
+    b = np.column_stack([np.linspace(330, 540, 40), np.full(40, 160.0), np.zeros(40)])
+    p = paint([a, b])
+    maps = _maps(p)
+    ends = maps.ends.copy()
+    ends[:, 200:380] *= 0.6  # the two ends at the gap: marked, but weakly
+    weak = RopeMaps(maps.rope, maps.direction, maps.overlap, ends)
+    r = TraceDecoder(end_threshold=0.7)(weak)
+    assert _same(r, p.scene), (r.scene and r.scene.code, r.warnings)
+    assert TraceDecoder(end_threshold=0.7, cap_end=0)(weak).scene.diagram.n_strands == 1  # joined: one rope
+
+
 def test_mirror_image_flips_every_crossing():
     p = paint([loop_rope()])
     maps = _maps(p)
