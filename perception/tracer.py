@@ -26,7 +26,9 @@ followed through the image (docs/tracing.md has the details and the limits):
 5. *Order*: ropes are oriented and numbered by the synthetic data's rule
    (:func:`perception.encoding.canonical_order`: the head is the end nearer the left edge).
 
-An end that was never joined is kept as a free end, with a warning; a map with no rope gives
+An end that was never joined is kept as a free end, with a warning, and the rope's two end points are listed in
+the result's ``details["dangling"]`` (rope may go on unseen there: a robot looks again before it trusts the
+diagram); a map with no rope gives
 ``scene=None`` and a warning (an empty table). A caller that knows how many ropes are in view says so
 (``ropes``): a trace that finds another number is redone with :data:`RETRACE_SETTINGS`.
 """
@@ -335,12 +337,15 @@ class TraceDecoder:
                 [k for k, p in enumerate(traces) if _median_at(prob, p) < self.min_rope_prob],
                 f"trace(s) along which the rope map is below {self.min_rope_prob} (median)",
             )
+        lost = []  # the traces that stop where no rope end and no border is: rope may go on unseen from there
         for pts, dang in zip(traces, dangling):
             if dang:
+                lost.append((tuple(float(v) for v in pts[0]), tuple(float(v) for v in pts[-1])))
                 warnings.append(f"the rope traced from {_fmt(pts[0])} ends at {_fmt(pts[-1])}, not at an end or "
                                 "the border: it may continue unseen")  # fmt: skip
+        details = {"dangling": tuple(lost)}
         if not traces:
-            return DecodeResult(None, tuple(warnings) or ("no rope could be traced",))
+            return DecodeResult(None, tuple(warnings) or ("no rope could be traced",), details=details)
         widths = [field.width_along(p) for p in traces]
         heights = [self._heights(field, p) for p in traces]
         # the width rides along as a fourth column through the canonical orientation and order
@@ -363,12 +368,12 @@ class TraceDecoder:
                 scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
                 votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
         except KnotcoreError as e:
-            return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"))
+            return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"), details=details)
         scene, unsure = _with_confidence(scene, votes)
         scene = _centred(scene, field)
         for label in unsure:
             warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
-        return DecodeResult(scene, tuple(warnings))
+        return DecodeResult(scene, tuple(warnings), details=details)
 
     # ------------------------------------------------------------------ tracing
     def _start_heading(self, f: _Field, s: Start) -> tuple[np.ndarray, np.ndarray]:

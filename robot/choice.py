@@ -59,6 +59,7 @@ __all__ = [
     "view_recoveries",
     "reach_recoveries",
     "room_recoveries",
+    "spread_moves",
     "RECOVERY_PULL_PX",
     "ARM_COSTS",
     "parse_costs",
@@ -215,6 +216,7 @@ class Drag:
             "view-recovery": "back into view",
             "reach-recovery": "back into the arm's reach",
             "room-recovery": "toward the middle, away from the border",
+            "spread": "away from the middle of the rope, to look again",
         }.get(self.rule, self.rule)
 
     def to_json(self) -> dict[str, Any]:
@@ -568,6 +570,42 @@ def room_recoveries(
     ``room-recovery``."""
     drags = reach_recoveries(scene, world, mask=mask, lift=lift, strand=strand, near=near, count=count)
     return [replace(d, rule="room-recovery") for d in drags]
+
+
+def spread_moves(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float, turn: int = 0) -> list[Drag]:
+    """Carries that spread a rope out when the camera reads no crossing but may have missed rope (a trace
+    lost where no rope end is, :meth:`robot.loop.VisionPerceiver.doubts`): grasp a free end of a rope
+    :data:`RECOVERY_GRASP_PX` in from its tip (those in reach) and take it :data:`RECOVERY_PULL_PX` away from
+    the middle of that rope (kept in view and in reach). The ends are taken farthest from their rope's middle
+    first; ``turn`` (the spreads made in a row before) starts the list that many ends on, so that a second
+    spread pulls another end. Rule ``spread``; empty when no free end has a grasp point in reach."""
+    from robot.sim.reach import in_reach
+
+    ends: list[tuple[float, list[Drag]]] = []
+    for k, strand in enumerate(scene.diagram.strands):
+        if strand.closed:
+            continue
+        rope = scene.ropes[k]
+        middle = rope.polyline.mean(axis=0)
+        for side, end in (("head", strand.head), ("tail", strand.tail)):
+            if end is not End.FREE:
+                continue
+            tip = rope.point_at(0.0 if side == "head" else rope.length)
+            drags = []
+            for along in RECOVERY_GRASP_PX:
+                if along >= rope.length / 2:
+                    break
+                s = along if side == "head" else rope.length - along
+                p = rope.point_at(s)
+                if mask is None or in_reach(mask, p[None])[0]:
+                    drags.append(replace(_drag(scene, world, k, s, p - middle, lift), rule="spread"))
+            if drags:
+                ends.append((float(np.hypot(*(tip - middle))), drags))
+    ends.sort(key=lambda e: -e[0])
+    if ends:
+        first = turn % len(ends)
+        ends = ends[first:] + ends[:first]
+    return [d for _, drags in ends for d in drags]
 
 
 def _middle(scene: Scene) -> np.ndarray:

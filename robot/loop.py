@@ -271,6 +271,7 @@ class VisionPerceiver:
                 raise ValueError(f"method must be 'trace' or 'seed', got {method!r}")
         self.pipeline = pipeline
         self.count_ropes = count_ropes
+        self._doubts: tuple[str, ...] = ()
 
     def __call__(self, world: Any, frame: Any) -> tuple[Scene, np.ndarray | None]:
         from perception.annotate import annotate
@@ -279,9 +280,26 @@ class VisionPerceiver:
         if count and hasattr(self.pipeline, "ropes_in_view"):
             self.pipeline.ropes_in_view = len(world.ropes)
         result = self.pipeline(frame.rgb)
+        details = result.details or {}
+        doubts = [f"the rope traced from ({a[0]:.0f}, {a[1]:.0f}) stops at ({b[0]:.0f}, {b[1]:.0f}), at no rope end"
+                  for a, b in details.get("dangling", ())]  # fmt: skip
+        if "retrace" in details:
+            doubts.append("the first trace found another number of ropes than lie on the table")
+        held = len(getattr(world, "ropes", None) or ())
+        if result.scene is not None and held and len(result.scene.ropes) != held:
+            doubts.append(f"traced {len(result.scene.ropes)} rope(s) where {held} lie on the table")
+        self._doubts = tuple(doubts)
         if result.scene is None:
             raise PerceptionFailure("the vision pipeline gave no scene: " + "; ".join(result.warnings or ["no reason"]))
         return result.scene, annotate(frame.rgb, result)
+
+    def doubts(self) -> tuple[str, ...]:
+        """Why the last scene may miss rope, and so crossings (a perceiver without this method is sure): each
+        traced rope that stops where the camera sees neither a rope end nor the border (the tracing
+        pipeline's ``details["dangling"]``), a first trace that found another number of ropes than the world
+        holds (``details["retrace"]``), or a scene with another number. The loop looks again after a spread
+        before it trusts 0 crossings."""
+        return self._doubts
 
 
 @dataclass
@@ -404,6 +422,10 @@ ROOM_KEPT = 0.0
 #: a rope dragged out of view) and counts them dearer when it sees that diagram again
 #: (:func:`robot.choice.ranked_moves`' ``failed``); False turns the memory off
 REMEMBER_FAILURES = True
+#: spreads in a row (move kind ``SPREAD``, :func:`robot.choice.spread_moves`) before the loop trusts a frame
+#: read as 0 crossings by a perceiver in doubt (:meth:`VisionPerceiver.doubts`: a traced rope stops at no rope
+#: end); 0 trusts every such frame (docs/untangling.md, session 18)
+SPREAD_LOOKS = 1
 #: after every carry the loop lets the rope come to rest before it looks again: every link slower than
 #: SETTLE_SPEED (m/s) for SETTLE_HOLD (s), for at most SETTLE_MAX_S (s). At 10 mm/s for 0.25 s (until session
 #: 12) a link resting on a crossing slid 41 mm off it while the arm came from park to grasp it (14 s), and the
@@ -660,11 +682,13 @@ def run_episode(
     When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
     (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; when the grasps of all
     the cheapest first moves are out of the arm's reach, up to ``recoveries`` carries in a row bring that rope
-    back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); a slipped or missed
-    grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each step writes ``step-NN.png``
-    (the camera image with the grasp and target marked) and, for vision, ``recognition-NN.png``; the caller
-    writes the summary (see :func:`write_run`). :attr:`Episode.reason` says why it stopped and
-    :attr:`Episode.stop` names the kind.
+    back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); when a perceiver in doubt
+    (its ``doubts()``, :meth:`VisionPerceiver.doubts`) reads 0 crossings, up to :data:`SPREAD_LOOKS` carries
+    in a row spread a rope out (:func:`robot.choice.spread_moves`, move kind ``SPREAD``) before 0 is
+    trusted; a slipped or missed grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each
+    step writes ``step-NN.png`` (the camera image with the grasp and target marked) and, for vision,
+    ``recognition-NN.png``; the caller writes the summary (see :func:`write_run`). :attr:`Episode.reason` says
+    why it stopped and :attr:`Episode.stop` names the kind.
     """
     import moves
     from robot.choice import (
@@ -673,6 +697,7 @@ def run_episode(
         ranked_moves,
         reach_recoveries,
         room_recoveries,
+        spread_moves,
         view_recoveries,
     )
     from robot.grasp_draw import draw_grasp
@@ -699,6 +724,7 @@ def run_episode(
     in_a_row = 0  # view recoveries since the last diagram move
     reaches = 0  # reach recoveries since the last diagram move
     rooms = 0  # room recoveries since the last diagram move
+    spreads = 0  # spreads since the last diagram move
     misses = 0  # grasps lost or missed in a row
     index = 0
     memory = MoveMemory()  # the moves that made no progress, per diagram seen
@@ -768,6 +794,18 @@ def run_episode(
         hidden = out_of_view and not had_out_of_view  # a rope was dragged partly out of view
         left = _true_crossings(world, perceiver, whole=not had_out_of_view) if len(scene.diagram) == 0 else 0
         if len(scene.diagram) == 0 and not (left and hidden):  # (crossings out of view: draw the rope back first)
+            doubts = perceiver.doubts() if hasattr(perceiver, "doubts") else ()
+            if doubts and spreads < SPREAD_LOOKS and index < budget:  # rope may go on unseen: spread, look again
+                options = spread_moves(scene, world, mask=mask, lift=lift, turn=spreads)
+                drag, motion = _first_doable(world, options, diameter, lift)
+                if drag is not None:
+                    spreads += 1
+                    predicted = None
+                    if recover("SPREAD", "spread the rope and look again: " + "; ".join(doubts), drag, motion,
+                               record, frame, scene, t0):  # fmt: skip
+                        break
+                    index += 1
+                    continue
             if left:  # a camera that sees no crossing may be wrong: the simulation says they still cross
                 episode.reason = (f"perception saw no crossing, but the ropes still cross {left} time(s) "
                                   "(the simulation's ground truth)")  # fmt: skip
@@ -791,7 +829,7 @@ def run_episode(
                 break
             index += 1
             continue
-        in_a_row = 0
+        in_a_row = spreads = 0
         if index >= budget:
             episode.reason = f"step budget of {budget} moves used up with {len(scene.diagram)} crossing(s) left"
             episode.stop = "budget"

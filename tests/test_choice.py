@@ -397,3 +397,33 @@ def test_a_tip_carry_lands_its_tip_nearer_the_border_than_a_pull_may_end():
     with World(seed=1) as world:  # the loop's grasp: the tip carry, its target kept
         gplan, _, kept = grasp_for(scene, pull, world, mask=None, lift=0.1)
     assert gplan.rule is GraspRule.TIP_CARRY and gplan.target == pytest.approx(tip.target) and kept == 1.0
+
+
+def test_a_spread_takes_the_outermost_free_end_away_from_the_middle_of_its_rope():
+    from robot.choice import RECOVERY_GRASP_PX, spread_moves
+    from robot.loop import scene_from_world
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    with World(seed=1) as world:  # an L: the long leg's end lies farther from the rope's middle
+        a = np.column_stack([np.full(30, 0.45), np.linspace(-0.25, 0.15, 30), np.full(30, 0.006)])
+        b = np.column_stack([np.linspace(0.45, 0.6, 12)[1:], np.full(11, 0.15), np.full(11, 0.006)])
+        world.add_rope(np.vstack([a, b]), RopeSpec(length=0.54))
+        world.settle(0.5)
+        scene = scene_from_world(world)
+        rope = scene.ropes[0]
+        tips = [rope.point_at(0.0), rope.point_at(rope.length)]
+        middle = rope.polyline.mean(axis=0)
+        far = int(np.argmax([np.hypot(*(t - middle)) for t in tips]))
+        drags = spread_moves(scene, world, mask=None, lift=0.1)
+        assert drags and all(d.rule == "spread" and d.strand == 0 for d in drags)
+        first = drags[0]
+        assert math.dist(first.grasp, tips[far]) == pytest.approx(RECOVERY_GRASP_PX[0], abs=3.0)
+        out = np.subtract(first.grasp, middle)
+        step = np.subtract(first.target, first.grasp)
+        assert step @ out / np.linalg.norm(out) > 0.9 * np.linalg.norm(step) > 50  # straight away from the middle
+        assert first.to_json()["summary"].startswith("draw rope 1 away from the middle")
+        second = spread_moves(scene, world, mask=None, lift=0.1, turn=1)[0]  # a second spread: the other end
+        assert math.dist(second.grasp, tips[1 - far]) == pytest.approx(RECOVERY_GRASP_PX[0], abs=3.0)
+        w, h = scene.image_size
+        assert spread_moves(scene, world, mask=np.zeros((h, w), bool), lift=0.1) == []  # nothing in reach

@@ -172,6 +172,35 @@ def test_vision_perceiver_tells_the_pipeline_how_many_ropes_lie_on_the_table():
         VisionPerceiver(Counting(), count_ropes=False)(World(), Frame())
 
 
+def test_vision_perceiver_doubts_a_trace_that_stops_at_no_rope_end_or_finds_too_many_ropes():
+    from perception.decoder import DecodeResult
+    from perception.scene import Scene
+    from robot.loop import VisionPerceiver
+
+    line = np.array([[100.0, 160.0, 0.0], [500.0, 161.0, 0.0]])
+    scene = Scene.from_polylines([line, line + [0.0, 60.0, 0.0]], widths=[10.0, 10.0])
+
+    class Frame:
+        rgb = np.zeros((320, 640, 3), np.uint8)
+
+    class World:
+        ropes = [object()]
+
+    def seeing(**details):
+        return VisionPerceiver(lambda image: DecodeResult(scene, (), details=details), count_ropes=False)
+
+    sure = seeing(dangling=())
+    sure(type("Two", (), {"ropes": [object(), object()]})(), Frame())
+    assert sure.doubts() == ()
+    lost = seeing(dangling=(((100.0, 160.0), (300.5, 161.0)),), retrace={"step": 2.5})
+    lost(World(), Frame())
+    assert lost.doubts() == (
+        "the rope traced from (100, 160) stops at (300, 161), at no rope end",
+        "the first trace found another number of ropes than lie on the table",
+        "traced 2 rope(s) where 1 lie on the table",
+    )
+
+
 def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp_path):
     from perception.scene import Scene
     from robot.loop import run_episode
@@ -401,3 +430,32 @@ def test_at_one_crossing_an_end_pull_is_as_long_as_the_rope_it_draws_through(mon
         with pytest.raises(_Seen):  # an explicit end_arc is used in every diagram
             loop.run_episode(world, loop.OraclePerceiver(), strategy="optimal", costs="arm", max_steps=1, end_arc=1.5)
         assert seen[-1] == 1.5
+
+
+@pytest.mark.parametrize("looks", [1, 0])
+def test_a_perceiver_in_doubt_at_no_crossing_spreads_the_rope_and_looks_again(monkeypatch, looks):
+    import robot.loop as loop
+    from robot.loop import OraclePerceiver, run_episode
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    class Doubting(OraclePerceiver):  # the oracle's scene, but never sure that it saw all the rope
+        name = "doubting"
+
+        def doubts(self):
+            return ("the rope traced from (1, 2) stops at (3, 4), at no rope end",)
+
+    monkeypatch.setattr(loop, "SPREAD_LOOKS", looks)
+    with World(seed=1) as world:
+        line = np.column_stack([np.full(30, 0.5), np.linspace(-0.15, 0.15, 30), np.full(30, 0.006)])
+        world.add_rope(line, RopeSpec(length=0.29))
+        world.settle(0.5)
+        before = world.ropes[0].points()[[0, -1]].copy()
+        episode = run_episode(world, Doubting(), strategy="optimal")
+        after = world.ropes[0].points()[[0, -1]]
+    assert episode.success and episode.stop == "success" and episode.moves == looks
+    if looks:
+        step = episode.steps[0]
+        assert step.move["kind"] == "SPREAD" and step.grasp["rule"] == "spread"
+        assert "at no rope end" in step.move["note"]
+        assert np.linalg.norm(after[:, :2] - before[:, :2], axis=1).max() > 0.03  # an end was carried away

@@ -232,6 +232,22 @@ def test_two_ropes_whose_ends_the_end_map_hardly_marks_stay_two():
     assert TraceDecoder(end_threshold=0.7, cap_end=0)(weak).scene.diagram.n_strands == 1  # joined: one rope
 
 
+def test_a_trace_that_stops_at_no_rope_end_is_listed_as_dangling():
+    """The end map misses one end of a rope: the trace stops there loose, and the result names both of the
+    rope's end points in ``details["dangling"]`` (a robot then looks again), beside the warning."""
+    a = np.column_stack([np.linspace(100, 500, 80), np.full(80, 160.0), np.zeros(80)])
+    p = paint([a])
+    maps = _maps(p)
+    assert TraceDecoder()(maps).details["dangling"] == ()
+    ends = maps.ends.copy()
+    ends[:, 420:] = 0.0  # the tail's end blob is gone
+    r = TraceDecoder()(RopeMaps(maps.rope, maps.direction, maps.overlap, ends))
+    assert r.scene is not None and len(r.scene.diagram) == 0
+    (lost,) = r.details["dangling"]
+    assert min(np.hypot(x - 500.0, y - 160.0) for x, y in lost) < 15.0
+    assert any("may continue unseen" in w for w in r.warnings)
+
+
 def test_mirror_image_flips_every_crossing():
     p = paint([loop_rope()])
     maps = _maps(p)
