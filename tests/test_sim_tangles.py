@@ -30,8 +30,9 @@ def _end_pull_closure(d: Diagram) -> set[Diagram]:
 
 @pytest.mark.parametrize(
     ("crossings", "ropes", "ends", "seed"),
-    [(1, 1, "free", 0), (4, 1, "free", 1), (8, 1, "free", 2), (2, 2, "free", 1), (6, 2, "out_of_view", 0)],
-)
+    [(1, 1, "free", 0), (4, 1, "free", 1), (8, 1, "free", 2), (2, 2, "free", 1), (6, 2, "out_of_view", 0),
+     (1, 2, "free", 1002), (5, 2, "free", 1001)],  # (the last two: no plan in 3000 tries with one second rope a try)
+)  # fmt: skip
 def test_plans_have_the_requested_crossings(crossings, ropes, ends, seed):
     cam = Camera.default()
     plan = plan_tangle(crossings, rng=np.random.default_rng(seed), camera=cam, ropes=ropes, ends=ends)

@@ -13,7 +13,9 @@ A tangle is planned in the table plane and then made physically:
    starts 6 cm beyond one image border, wanders in the view, and is closed, at growing lengths of the
    wandering part, by a tail steered to a point 6 cm beyond a border, until the crossings are right; every
    crossing must lie in the view. With two ropes, the first gets a random share of the crossings and at
-   least one crossing is mutual. Rope lengths lie in ``length_range`` (0.8 to 1.6 m). With ``reach="arm"``
+   least one crossing is mutual; few second ropes fit a given first one (it must bring the count to the
+   number asked for, cross the first, and pass step 2), so up to 10 are drawn for each first rope. Rope
+   lengths lie in ``length_range`` (0.8 to 1.6 m). With ``reach="arm"``
    (the default) the region is also cut to the arm's top-down reach (:mod:`robot.sim.reach`, 1.5 cm in from
    its border): free-end ropes lie wholly in it, out-of-view ropes wander in it, and every crossing has 60
    px of room in reach around it, so that grasps and targets near a crossing can be reached.
@@ -83,6 +85,7 @@ _MIN_SEPARATION = 3.0  # crossings at least this many diameters apart (closer bi
 _MIN_SEPARATION_DENSE = 1.5  # ... for more than 6 crossings (3 diameters makes those too rare to plan)
 _REACH_MARGIN = 0.015  # reach="arm": the rope stays this far (m) inside the arm's top-down reach
 _CROSSING_ROOM_PX = 60.0  # reach="arm": the neighbourhood of each crossing (px) lies in the arm's reach
+_PARTNER_TRIES = 10  # two ropes: second ropes drawn for each first rope (few fit: 1-6 crossings failed in 3000 tries)
 _RECHECK = 1.0  # seconds simulated after settling, at the end of which the diagram must still be the same
 
 Region = Callable[[np.ndarray], np.ndarray]
@@ -539,30 +542,23 @@ def plan_tangle(
         room = reach_region(camera, margin=0.0)
     room_radius = _CROSSING_ROOM_PX * camera.metres_per_pixel(0.0)
     separation = _MIN_SEPARATION if crossings <= 6 else _MIN_SEPARATION_DENSE
-    for _ in range(tries):
-        sigma = float(rng.uniform(3.0, 20.0))
-        walks: list[np.ndarray] = []
-        for k in range(ropes):
-            target = crossings if k == ropes - 1 else int(rng.integers(0, crossings))
-            if ends == "free":
-                w = _free_rope(rng, walks, target, sigma, inner, d, (lo, hi), region)
-            else:
-                w = _through_rope(rng, walks, target, sigma, box, (lo, hi), region)
-            if w is None:
-                break
-            walks.append(w)
-        if len(walks) < ropes:
-            continue
+
+    def rope(others: list[np.ndarray], target: int, sigma: float) -> np.ndarray | None:
+        if ends == "free":
+            return _free_rope(rng, others, target, sigma, inner, d, (lo, hi), region)
+        return _through_rope(rng, others, target, sigma, box, (lo, hi), region)
+
+    def finish(walks: list[np.ndarray]) -> Plan | None:  # steps 2-3 and the spawned curves' checks
         cd = _planar_diagram(walks)
         if cd is None or len(cd.diagram) != crossings:
-            continue
+            return None
         if ropes == 2 and not any(g.over.strand != g.under.strand for g in cd.crossings.values()):
-            continue
+            return None
         if not _acceptable(cd, walks, d, box, ends, room, room_radius, separation):
-            continue
+            return None
         lifts = _heights(rng, cd, walks, d)
         if lifts is None:
-            continue
+            return None
         lines, rests = [], []
         for w, lift in zip(walks, lifts):
             n = RopeSpec(length=_length(w), diameter=d, link_length=spec.link_length).n_links
@@ -571,10 +567,24 @@ def plan_tangle(
             rests.append(np.column_stack([pts[:, :2], np.full(len(pts), spec.radius)]))
         spawned = _planar_diagram_3d(lines)
         if spawned is None or len(spawned.diagram) != crossings:
-            continue
+            return None
         if min(g.over.z - g.under.z for g in spawned.crossings.values()) < 0.85 * d:
-            continue
+            return None
         return Plan(tuple(lines), tuple(rests), spawned)
+
+    for _ in range(tries):
+        sigma = float(rng.uniform(3.0, 20.0))
+        first: list[np.ndarray] = []
+        if ropes == 2:  # the first rope takes a random share of the crossings
+            w = rope([], int(rng.integers(0, crossings)), sigma)
+            if w is None:
+                continue
+            first = [w]
+        for _ in range(_PARTNER_TRIES if ropes == 2 else 1):  # the last rope brings the count to `crossings`
+            w = rope(first, crossings, sigma)
+            plan = finish([*first, w]) if w is not None else None
+            if plan is not None:
+                return plan
     raise TangleError(f"no plan for {crossings} crossing(s) of {ropes} rope(s) with {ends} ends in {tries} tries")
 
 
