@@ -514,10 +514,11 @@ def plan_tangle(
     """Plan the 3D centrelines of a tangle (steps 1-3 of the module docstring); no physics.
 
     Each rope's length is drawn in ``length_range`` (m; a rope with out-of-view ends counts its parts
-    outside the view too). With two ropes, at least one crossing is mutual. ``reach="arm"`` (the default)
-    keeps the tangle where the iiwa can work on it (:func:`reach_region`): ropes with free ends lie wholly
-    in its reach, ropes with out-of-view ends wander in it, and every crossing has 60 px of room in reach
-    around it; ``reach="view"`` uses the whole view, as the camera alone would allow.
+    outside the view too). With two ropes, at least one crossing is mutual. ``tries`` plans are drawn (with
+    two ropes, up to 10 second ropes for each first one) before :class:`TangleError` is raised.
+    ``reach="arm"`` (the default) keeps the tangle where the iiwa can work on it (:func:`reach_region`):
+    ropes with free ends lie wholly in its reach, ropes with out-of-view ends wander in it, and every crossing
+    has 60 px of room in reach around it; ``reach="view"`` uses the whole view, as the camera alone would allow.
     """
     spec = spec or RopeSpec()
     if ropes not in (1, 2):
