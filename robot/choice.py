@@ -28,7 +28,7 @@ from knotcore.diagram import Diagram, End
 from knotcore.primitives import MoveKind, find_moves
 from moves.abstract import AbstractMove
 from moves.costs import Costs
-from perception.scene import Scene
+from perception.scene import RopeGeometry, Scene
 from robot.errors import RobotError
 from robot.grasp import (
     GraspPlan,
@@ -513,8 +513,6 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
     where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach, in that order) and take it
     :data:`RECOVERY_PULL_PX` toward the middle of the view (kept in view and in reach); the loop takes the
     first the arm can do. Empty when no strand has an end out of view, or no grasp point is in reach."""
-    from robot.sim.reach import in_reach
-
     out = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
@@ -523,13 +521,23 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
         for side, end in (("head", strand.head), ("tail", strand.tail)):
             if end is not End.OUT_OF_VIEW:
                 continue
-            for along in RECOVERY_GRASP_PX:
-                if along >= rope.length:
-                    break
-                s = along if side == "head" else rope.length - along
-                if mask is not None and not in_reach(mask, rope.point_at(s)[None])[0]:
-                    continue
+            for s in _end_grasps(rope, side, mask, rope.length):
                 out.append(_drag(scene, world, k, s, _middle(scene) - rope.point_at(s), lift))
+    return out
+
+
+def _end_grasps(rope: RopeGeometry, side: str, mask: np.ndarray | None, below: float) -> list[float]:
+    """Arc lengths :data:`RECOVERY_GRASP_PX` in from the rope's ``side`` end ("head" or "tail"), those under
+    ``below`` px in and in reach (``mask``; None: all), in that order: where a recovery or a spread grasps."""
+    from robot.sim.reach import in_reach
+
+    out = []
+    for along in RECOVERY_GRASP_PX:
+        if along >= below:
+            break
+        s = along if side == "head" else rope.length - along
+        if mask is None or in_reach(mask, rope.point_at(s)[None])[0]:
+            out.append(s)
     return out
 
 
@@ -579,8 +587,6 @@ def spread_moves(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: flo
     the middle of that rope (kept in view and in reach). The ends are taken farthest from their rope's middle
     first; ``turn`` (the spreads made in a row before) starts the list that many ends on, so that a second
     spread pulls another end. Rule ``spread``; empty when no free end has a grasp point in reach."""
-    from robot.sim.reach import in_reach
-
     ends: list[tuple[float, list[Drag]]] = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
@@ -591,14 +597,8 @@ def spread_moves(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: flo
             if end is not End.FREE:
                 continue
             tip = rope.point_at(0.0 if side == "head" else rope.length)
-            drags = []
-            for along in RECOVERY_GRASP_PX:
-                if along >= rope.length / 2:
-                    break
-                s = along if side == "head" else rope.length - along
-                p = rope.point_at(s)
-                if mask is None or in_reach(mask, p[None])[0]:
-                    drags.append(replace(_drag(scene, world, k, s, p - middle, lift), rule="spread"))
+            drags = [replace(_drag(scene, world, k, s, rope.point_at(s) - middle, lift), rule="spread")
+                     for s in _end_grasps(rope, side, mask, rope.length / 2)]  # fmt: skip
             if drags:
                 ends.append((float(np.hypot(*(tip - middle))), drags))
     ends.sort(key=lambda e: -e[0])
