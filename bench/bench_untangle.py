@@ -14,7 +14,9 @@ skips the episodes already there (same ropes, crossings, strategy, perception, s
 loop options), so an interrupted run resumes. Episode ``i`` of a setting uses tangle seed ``seed0 + i``, the
 same for every strategy (paired). At the end a markdown table summarises the results file for the
 settings asked for: success rate, moves per success against the optimal plan's length, observations that
-differed from the prediction, stops by kind and wall time per episode.
+differed from the prediction, stops by kind and wall time per episode; for vision, a second table counts the
+frames misread (the perceived diagram is not the simulation's) and how many of them the predicted/observed check
+caught.
 """
 
 from __future__ import annotations
@@ -95,6 +97,8 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
             if ep.steps[i].matched_prediction is False and ep.steps[i - 1].move is not None
         ],
         step_log=[_step_line(s) for s in ep.steps],  # what each step saw and did, one line each
+        truth=[s.truth for s in ep.steps],  # the simulation's diagram at each frame (None for the oracle)
+        perception_errors=ep.perception_errors(),
         choices=[s.choice for s in ep.steps],  # why each step's move ranked first (None: not ranked)
         wall_s=round(time.perf_counter() - t0, 2),
     )
@@ -198,6 +202,34 @@ def totals(records: list[dict[str, Any]]) -> str:
     return text
 
 
+def perception_table(records: list[dict[str, Any]]) -> str:
+    """Perception errors of the episodes that recorded them (vision; robot.loop.Episode.perception_errors), per
+    (ropes, crossings): frames misread, and how the predicted/observed check met them; "" when none did."""
+    groups: dict[tuple, list[dict[str, int]]] = collections.defaultdict(list)
+    for r in records:
+        if r.get("perception_errors", {}).get("frames"):
+            groups[(r["ropes"], r["crossings"], r["perception"])].append(r["perception_errors"])
+    if not groups:
+        return ""
+    lines = [
+        "| ropes | crossings | perception | frames | misread | caught by the check | no prediction to check | "
+        "read as predicted | read right, not as predicted |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+
+    def pct(k: int, n: int) -> str:
+        return f"{k} ({100 * k / n:.0f}%)" if n else f"{k}"
+
+    for (ropes, crossings, perception), es in sorted(groups.items()):
+        n = {k: sum(e[k] for e in es) for k in es[0]}
+        checkable = n["misread"] - n["unchecked"]
+        lines.append(
+            f"| {ropes} | {crossings} | {perception} | {n['frames']} | {pct(n['misread'], n['frames'])} | "
+            f"{pct(n['caught'], checkable)} | {n['unchecked']} | {n['missed']} | {n['right_but_mismatched']} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--episodes", type=int, default=2, help="episodes per setting (default 2)")
@@ -268,6 +300,11 @@ def main(argv: list[str] | None = None) -> int:
     print(table(records))
     print()
     print(totals(records))
+    errors = perception_table(records)
+    if errors:
+        print()
+        print("Perception errors (frames whose diagram is not the simulation's; caught: of those with a prediction)")
+        print(errors)
     return 0
 
 

@@ -146,6 +146,16 @@ def _true_crossings(world: Any, perceiver: Any, *, whole: bool = True) -> int:
         return 0
 
 
+def _truth(world: Any, scene: Scene) -> tuple[str | None, bool | None]:
+    """The diagram the camera would see if it read the ropes' links (the oracle's), in Gauss code, and whether
+    ``scene`` has it; (None, None) when the oracle sees no rope in view or cannot make a diagram of it."""
+    try:
+        true = scene_from_world(world).diagram
+    except ValueError:  # PerceptionFailure (no rope in view), a knotcore error on degenerate geometry
+        return None, None
+    return format_code(true, "gauss"), same_diagram(true, scene.diagram)
+
+
 def same_diagram(a: Diagram, b: Diagram) -> bool:
     """Whether two diagrams are the same up to relabelling, strand order and strand orientation."""
     return a.canonical(strand_order=True, reversal=True) == b.canonical(strand_order=True, reversal=True)
@@ -305,7 +315,10 @@ class VisionPerceiver:
 @dataclass
 class StepRecord:
     """What one step saw, chose and did; ``choice`` is why the move ranked first for the arm
-    (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken)."""
+    (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken). For a perceiver other
+    than the oracle, ``truth`` is the diagram the camera would see if it read the ropes' links (the oracle's,
+    :func:`scene_from_world`) and ``seen_right`` whether ``observed`` is that diagram (:func:`same_diagram`):
+    a perception error, whether or not the predicted/observed check caught it."""
 
     index: int
     observed: str
@@ -320,6 +333,8 @@ class StepRecord:
     note: str | None = None
     choice: dict[str, Any] | None = None
     wall_s: float = 0.0
+    truth: str | None = None
+    seen_right: bool | None = None
 
 
 @dataclass
@@ -353,10 +368,29 @@ class Episode:
         """Moves executed."""
         return sum(1 for s in self.steps if s.move is not None and s.error is None)
 
+    def perception_errors(self) -> dict[str, int]:
+        """The frames misread (``seen_right`` False: the perceived diagram is not the simulation's) and what
+        the predicted/observed check made of them: ``caught`` (it differed from the prediction), ``unchecked``
+        (no prediction: the first frame, or one after a recovery carry), ``missed`` (the misread diagram was
+        the one predicted); ``right_but_mismatched`` counts frames read right that differed from the
+        prediction (the move did something else). All 0 for the oracle, which is never checked."""
+        wrong = [s for s in self.steps if s.seen_right is False]
+        return {
+            "frames": sum(1 for s in self.steps if s.seen_right is not None),
+            "misread": len(wrong),
+            "caught": sum(1 for s in wrong if s.matched_prediction is False),
+            "unchecked": sum(1 for s in wrong if s.matched_prediction is None),
+            "missed": sum(1 for s in wrong if s.matched_prediction is True),
+            "right_but_mismatched": sum(
+                1 for s in self.steps if s.seen_right is True and s.matched_prediction is False
+            ),
+        }
+
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict with at least ``success``, ``steps`` and ``final_code``."""
         out = asdict(self)
         out["moves"] = self.moves
+        out["perception_errors"] = self.perception_errors()
         return out
 
 
@@ -765,6 +799,8 @@ def run_episode(
             break
         code = format_code(scene.diagram, "gauss")
         record = StepRecord(index, code)
+        if not isinstance(perceiver, OraclePerceiver):
+            record.truth, record.seen_right = _truth(world, scene)
         episode.steps.append(record)
         out_of_view = _has_out_of_view_end(scene.diagram)
         memory.observed(len(scene.diagram), dragged_out=out_of_view and not had_out_of_view and index > 0)

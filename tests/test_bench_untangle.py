@@ -69,3 +69,13 @@ def test_a_bad_setting_is_refused_with_its_name(bench, capsys):
     assert "robot.loop.NO_SUCH=1" in capsys.readouterr().err
     assert bench.main(["--set", "robot.loop.LIFT", "--table-only"]) == 2
     assert "expected MODULE.NAME=VALUE" in capsys.readouterr().err
+
+
+def test_perception_errors_are_tabled_per_setting_for_the_episodes_that_recorded_them(bench):
+    errors = {"frames": 10, "misread": 4, "caught": 2, "unchecked": 1, "missed": 1, "right_but_mismatched": 3}
+    vision = {"ropes": 1, "crossings": 2, "perception": "vision", "perception_errors": errors}
+    oracle = {**vision, "perception": "oracle", "perception_errors": {k: 0 for k in errors}}
+    (row,) = bench.perception_table([vision, vision, oracle]).splitlines()[2:]
+    # 8 misread in 20 frames; of the 6 with a prediction the check caught 4; 2 were read as predicted
+    assert row == "| 1 | 2 | vision | 20 | 8 (40%) | 4 (67%) | 2 | 2 | 6 |"
+    assert bench.perception_table([oracle]) == ""  # the oracle is never misread: no table

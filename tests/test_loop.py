@@ -202,8 +202,9 @@ def test_vision_perceiver_doubts_a_trace_that_stops_at_no_rope_end_or_finds_too_
 
 
 def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp_path):
+    from knotcore.notation import parse
     from perception.scene import Scene
-    from robot.loop import run_episode
+    from robot.loop import run_episode, scene_from_world
     from robot.sim.tangles import make_tangle
     from robot.sim.world import World
 
@@ -214,11 +215,42 @@ def test_a_perceiver_that_sees_no_crossing_is_checked_against_the_simulation(tmp
             line = np.array([[100.0, 160.0, 0.0], [500.0, 161.0, 0.0]])
             return Scene.from_polylines([line], widths=[10.0]), None
 
+    class Sighted:  # reads the links as the oracle does, but is not the oracle: its frames are checked too
+        name = "sighted"
+
+        def __call__(self, world, frame):
+            return scene_from_world(world), None
+
     with World(seed=4) as world:
         make_tangle(world, 1, ropes=1, ends="free", seed=4)
         episode = run_episode(world, Blind(), out=tmp_path)
+        right = run_episode(world, Sighted(), max_steps=0)
     assert not episode.success and episode.stop == "perception" and episode.moves == 0
     assert "still cross 1 time(s)" in episode.reason
+    # the frame was misread (the simulation's diagram has the crossing), with no prediction to check it against
+    (step,) = episode.steps
+    assert step.seen_right is False and step.truth is not None and len(parse(step.truth)) == 1
+    assert episode.perception_errors() == {
+        "frames": 1, "misread": 1, "caught": 0, "unchecked": 1, "missed": 0, "right_but_mismatched": 0
+    }  # fmt: skip
+    assert episode.to_json()["perception_errors"]["misread"] == 1
+    assert right.stop == "budget" and right.steps[0].seen_right is True
+    assert right.steps[0].truth == right.steps[0].observed
+    assert right.perception_errors()["misread"] == 0
+
+
+def test_perception_errors_count_how_the_check_met_each_misread_frame():
+    from robot.loop import Episode, StepRecord
+
+    def step(seen_right, matched):
+        return StepRecord(0, "-", matched_prediction=matched, seen_right=seen_right)
+
+    steps = [step(False, None), step(False, False), step(False, False), step(False, True), step(True, False),
+             step(True, True), step(None, None)]  # fmt: skip
+    episode = Episode(False, "", "", "", "vision", "optimal", steps=steps)
+    assert episode.perception_errors() == {
+        "frames": 6, "misread": 4, "caught": 2, "unchecked": 1, "missed": 1, "right_but_mismatched": 1
+    }  # fmt: skip
 
 
 def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
