@@ -572,6 +572,7 @@ def _execute(
     carry_speed: float = paths.CARRY,
     motion: Any = None,
     watch: Callable[[], bool] | None = None,
+    from_above: bool = False,
 ) -> bool:
     """Carry out one primitive in the world: the Cartesian path with grasp and release at their waypoints.
 
@@ -580,7 +581,8 @@ def _execute(
     is :func:`_motion`'s plan when the caller made it already. ``watch``, when given, is asked after every
     step of the carry whether the rope already lies as the move means it to; once it has said so and the hand
     has carried on :data:`WATCH_MARGIN_M` more, the hand lets go where it is (the rest of the carry is not
-    made). Returns True when the carry was cut short so.
+    made). ``from_above`` puts the arm at once where the path comes down to the grasp (no flight from park
+    is simulated: a rehearsal, :mod:`robot.rehearsal`). Returns True when the carry was cut short so.
     """
     waypoints, joints = motion if motion is not None else _motion(world, kind, table, rope_diameter, r1=r1, lift=lift)
     # follow the planned joint path (its IK is continuous through R1's half turn), row by row; the hand acts
@@ -588,8 +590,12 @@ def _execute(
     tcp = [iiwa.forward_tcp(q, world.tool) for q in joints.path]
     floor: float | None = None  # put the held rope down on top of rope lying at the target, not into it
     last = 0
+    if from_above:  # start at the last row of the approach, above the grasp
+        down = [r for r in range(1, len(joints.path)) if waypoints[int(joints.segment[r])].name == "descend"]
+        last = down[0] - 1 if down else 0
+        world.put_arm(joints.path[last])
     seen: np.ndarray | None = None  # where the TCP was when ``watch`` first said the move was done
-    for row in range(1, len(joints.path)):
+    for row in range(last + 1, len(joints.path)):
         wp = waypoints[int(joints.segment[row])]
         if wp.name == "lower" and world.hand.grasped is not None:  # the rope below may move while lowering
             below = _landing_floor(world, tcp[row][:3, 3], rope_diameter)
@@ -700,6 +706,7 @@ def run_episode(
     choose: str = "geometry",
     end_arc: float | None = None,
     recoveries: int = 2,
+    rehearse: int | None = None,
 ) -> Episode:
     """Run the loop on ``world`` until 0 crossings, a failure, or the step budget; see the module docstring.
 
@@ -719,7 +726,9 @@ def run_episode(
     back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); when a perceiver in doubt
     (its ``doubts()``, :meth:`VisionPerceiver.doubts`) reads 0 crossings, up to :data:`SPREAD_LOOKS` carries
     in a row spread a rope out (:func:`robot.choice.spread_moves`, move kind ``SPREAD``) before 0 is
-    trusted; a slipped or missed grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With ``out``, each
+    trusted; a slipped or missed grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With the geometry
+    choice, the first ``rehearse`` candidates the arm can do (None: :data:`robot.rehearsal.REHEARSE`) are tried
+    on a twin of the scene and the one that did best there is made (:mod:`robot.rehearsal`). With ``out``, each
     step writes ``step-NN.png`` (the camera image with the grasp and target marked) and, for vision,
     ``recognition-NN.png``; the caller writes the summary (see :func:`write_run`). :attr:`Episode.reason` says
     why it stopped and :attr:`Episode.stop` names the kind.
@@ -740,6 +749,10 @@ def run_episode(
     start = time.perf_counter()
     lift = LIFT if lift is None else lift
     r1 = R1_MODE if r1 is None else r1
+    if rehearse is None:
+        from robot import rehearsal
+
+        rehearse = rehearsal.REHEARSE
     if isinstance(costs, str):
         from robot.choice import parse_costs
 
@@ -892,17 +905,28 @@ def run_episode(
             failed = memory.failed(code) if REMEMBER_FAILURES else None
             if failed:
                 record.note = f"{len(failed)} move(s) made no progress from this diagram before: they count dearer"
+            doable = []  # the first candidates that the arm can do (the reach mask is only a good guess of it)
             for cand in ranked_moves(scene, world, costs, failed=failed, **options):
                 if cand.error is not None:
                     continue
                 wanted = wanted or cand
-                try:  # the first that the arm can do (the reach mask is only a good guess of it)
-                    motion = _motion(world, cand.move.kind, cand.table, diameter, r1=r1, lift=lift)
+                try:
+                    doable.append((cand, _motion(world, cand.move.kind, cand.table, diameter, r1=r1, lift=lift)))
                 except (UnreachableError, JointLimitError):
                     continue
-                chosen, step = cand, cand.move
-                record.choice = cand.to_json(scene)
-                break
+                if len(doable) >= max(1, rehearse):
+                    break
+            if doable:
+                pick, tried = 0, None
+                if len(doable) > 1:
+                    pick, tried = _rehearse(scene, world, doable, diameter, r1=r1, lift=lift, carry_speed=carry_speed)
+                    if isinstance(tried, str):
+                        record.note = "; ".join(filter(None, [record.note, tried]))
+                chosen, motion = doable[pick]
+                step = chosen.move
+                record.choice = chosen.to_json(scene)
+                if isinstance(tried, list):
+                    record.choice["rehearsal"] = tried
         if chosen is None and wanted is not None and wanted.gplan is not None and reaches < recoveries:
             # every grasp is out of the arm's reach: bring the rope of the best one back into reach first
             strand, near = wanted.gplan.strand, wanted.gplan.grasp
@@ -982,6 +1006,30 @@ def run_episode(
         index += 1
     episode.wall_s = round(time.perf_counter() - start, 2)
     return episode
+
+
+def _rehearse(
+    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, **carry: Any
+) -> tuple[int, list[dict[str, Any]] | str]:
+    """Rehearse the (candidate, joint plan) pairs on a twin of ``scene`` (:mod:`robot.rehearsal`): the index
+    of the one to make and each one's outcome as JSON (the pick marked), or index 0 and why there was no
+    rehearsal (no faithful twin)."""
+    from robot.rehearsal import best, rehearse
+    from robot.sim.twin import TwinError
+
+    def run(twin: Any, pair: tuple[Any, Any]) -> None:
+        cand, motion = pair
+        _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, from_above=True, **carry)
+        _settle(twin)
+
+    try:
+        outcomes = rehearse(scene, world, doable, run)
+    except TwinError as e:
+        return 0, f"not rehearsed: {e}"
+    pick = best(outcomes)
+    tried = [{"move": cand.move.kind.value, **o.to_json(), "made": k == pick} for k, ((cand, _), o) in
+             enumerate(zip(doable, outcomes))]  # fmt: skip
+    return pick, tried
 
 
 def _first_doable(world: Any, options: Sequence[Any], rope_diameter: float, lift: float) -> tuple[Any, Any]:

@@ -117,3 +117,31 @@ def test_a_rope_over_the_edge_is_reported():
 def test_world_arguments_are_checked():
     with pytest.raises(ValueError, match="renderer"):
         World(renderer="vulkan")
+
+
+def test_a_snapshot_brings_back_the_ropes_their_bends_the_arm_and_the_clock(world):
+    world.settle(1.0)
+    rope = world.ropes[0]
+    before, rest, t = rope.points().copy(), rope.rest.copy(), world.time
+    snap = world.snapshot()
+    centres, _ = rope.poses()
+    link = rope.n_links // 2
+    world.move_to(iiwa.top_down_pose(*centres[link, :2], 0.06, yaw=0.0), seconds=0.8)
+    world.move_tcp_along([iiwa.top_down_pose(*centres[link, :2], centres[link, 2])], speed=0.1)
+    world.grasp(0)
+    with pytest.raises(SimulationError, match="release it before taking a snapshot"):
+        world.snapshot()
+    world.move_tcp_along([iiwa.top_down_pose(centres[link, 0] + 0.1, centres[link, 1], 0.05)], speed=0.1)
+    world.release()
+    world.settle(1.0)
+    rope.rest[:] = 0.05  # as if the pull had bent it for good (the rest turns live outside pybullet)
+    assert np.abs(rope.points() - before).max() > 0.05
+    world.restore(snap)
+    assert np.allclose(rope.points(), before, atol=1e-9) and np.array_equal(rope.rest, rest)
+    assert np.allclose(world.q, PARK_Q) and world.time == t and world.hand.grasped is None
+    assert np.allclose(world.tcp_pose(), iiwa.forward(PARK_Q) @ world.tool.flange2tcp, atol=1e-6)
+    world.settle(1.0)
+    assert np.abs(rope.points() - before).max() < 0.002  # and it lies still there
+    world.add_rope(_straight(x=0.6), RopeSpec(length=0.6))
+    with pytest.raises(SimulationError, match="holds 1 rope"):
+        world.restore(snap)

@@ -47,7 +47,9 @@ from robot.errors import RobotError
 from robot.sim.hand import HandStandIn, matrix_from_pose, pose_from_matrix
 from robot.sim.rope import Rope, RopeSpec
 
-__all__ = ["World", "SimulationError", "Problem", "Settle", "TABLE_X", "TABLE_Y", "PARK_Q", "ARM_URDF", "quiet"]
+__all__ = [
+    "World", "SimulationError", "Problem", "Settle", "Snapshot", "TABLE_X", "TABLE_Y", "PARK_Q", "ARM_URDF", "quiet",
+]  # fmt: skip
 
 TABLE_X = (-0.3, 1.3)  # table top extent along x (m)
 TABLE_Y = (-0.8, 0.8)  # along y (m)
@@ -84,6 +86,17 @@ class Problem:
 
     def __str__(self) -> str:
         return self.message
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A saved state of a :class:`World` (:meth:`World.snapshot`): pybullet's saved state id, the ropes' rest
+    turns, the arm's joints and the clock."""
+
+    state: int
+    rests: tuple[np.ndarray, ...]
+    q: np.ndarray
+    time: float
 
 
 @dataclass(frozen=True)
@@ -298,6 +311,39 @@ class World:
     def points(self) -> list[np.ndarray]:
         """Each rope's centreline points, head to tail ((n + 1, 3) each, table frame)."""
         return [rope.points() for rope in self.ropes]
+
+    def snapshot(self) -> Snapshot:
+        """The world's present state, to come back to with :meth:`restore` (the hand must be empty): pybullet's
+        bodies, the ropes' rest turns (their plastic bends, kept outside pybullet), the arm's joints and the
+        clock. Ropes added or removed after it are not undone."""
+        if self.hand.grasped is not None:
+            raise SimulationError("the hand holds a rope: release it before taking a snapshot")
+        state = pb.saveState(physicsClientId=self.client)
+        return Snapshot(state, tuple(r.rest.copy() for r in self.ropes), self.q.copy(), self.time)
+
+    def restore(self, snapshot: Snapshot) -> None:
+        """Put the world back into a :meth:`snapshot`'s state (the hand is opened first)."""
+        if len(snapshot.rests) != len(self.ropes):
+            raise SimulationError(
+                f"the snapshot holds {len(snapshot.rests)} rope(s), the world {len(self.ropes)}: ropes were "
+                "added or removed since"
+            )
+        self.hand.release()
+        pb.restoreState(stateId=snapshot.state, physicsClientId=self.client)
+        for rope, rest in zip(self.ropes, snapshot.rests):
+            rope.rest[:] = rest
+        self.put_arm(snapshot.q)
+        self.time = snapshot.time
+
+    def put_arm(self, q: npt.ArrayLike) -> None:
+        """Set the arm's joints to ``q`` at once, the hand with them, at rest (the hand must be empty): no
+        motion is simulated (a rehearsal starts its carry above the grasp, :func:`robot.loop._execute`)."""
+        if self.hand.grasped is not None:
+            raise SimulationError("the hand holds a rope: release it before putting the arm elsewhere")
+        self._set_arm(iiwa.check_limits(q))
+        flange = iiwa.forward(self.q)
+        self.hand.teleport(flange)
+        self._tcp_target = flange @ self.tool.flange2tcp
 
     # -- stepping ---------------------------------------------------------------------------------
     def _step_once(self) -> None:

@@ -1,0 +1,106 @@
+"""Rehearsal: the loop tries its best candidate moves on a twin of the perceived scene, then makes the one that
+did best there.
+
+The candidates are the first moves of the cheapest plans (:func:`robot.choice.ranked_moves`), in the arm's
+order, that the arm has a joint path for; all of them start a plan of the same (cheapest) cost, so the
+planner has no reason to prefer one, and how a rope answers a pull is what the diagram cannot say. Each is
+carried out on a twin (:func:`robot.sim.twin.build_twin`: the scene's ropes laid where they were seen, so a
+twin of a misread scene is as wrong as the reading), with the same joint path the arm would follow, from the
+same saved state. A rehearsal is judged by the twin's diagram afterwards (:class:`Outcome`): no simulation
+problem, no rope dragged out of view, then the fewest crossings; ties keep the arm's order. The rope is chaotic
+(the same pull from the same state can leave 1 or 2 crossings), so a rehearsal is a sample of what the move
+does, not a promise.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from perception.scene import Scene
+from robot.errors import RobotError
+
+__all__ = ["REHEARSE", "Outcome", "rehearse", "best"]
+
+#: how many candidate moves (the first the arm can do, in its order) the loop rehearses on a twin before it
+#: makes one; 0 or 1: no rehearsal (the first candidate is made)
+REHEARSE = 3
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one rehearsed move left in the twin: its diagram's ``crossings`` (None when it could not be
+    seen), whether a rope was dragged partly out of view (``left_view``), the simulation ``problem`` that
+    stopped it (None when it ran), the diagram's Gauss code and the rehearsal's wall time."""
+
+    crossings: int | None
+    left_view: bool = False
+    problem: str | None = None
+    code: str | None = None
+    wall_s: float = 0.0
+
+    def key(self) -> tuple[bool, bool, float]:
+        """Sort key, best first: no problem, in view, fewest crossings."""
+        return (self.problem is not None, self.left_view, math.inf if self.crossings is None else self.crossings)
+
+    def to_json(self) -> dict[str, Any]:
+        """The outcome as JSON-ready values."""
+        return {
+            "crossings": self.crossings,
+            "left_view": self.left_view,
+            "problem": self.problem,
+            "code": self.code,
+            "wall_s": round(self.wall_s, 2),
+        }
+
+
+def rehearse(
+    scene: Scene,
+    world: Any,
+    options: Sequence[Any],
+    run: Callable[[Any, Any], None],
+    *,
+    twin: Any = None,
+) -> list[Outcome]:
+    """Rehearse each of ``options`` on a twin of ``scene`` (built from ``world``'s ropes, or the ``twin``
+    given), every one from the twin's state as built: ``run(twin, option)`` carries it out (and lets the rope
+    settle; a RobotError is the rehearsal's problem). Returns one :class:`Outcome` per option; raises
+    :class:`robot.sim.twin.TwinError` when no faithful twin can be made."""
+    from knotcore.notation import format as format_code
+    from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world
+    from robot.sim.twin import build_twin
+
+    own = twin is None
+    twin = build_twin(scene, world) if own else twin
+    try:
+        start = twin.snapshot()
+        out_before = _has_out_of_view_end(scene.diagram)
+        outcomes = []
+        for option in options:
+            t0 = time.perf_counter()
+            twin.restore(start)
+            try:
+                run(twin, option)
+            except RobotError as e:
+                outcomes.append(Outcome(None, problem=_failure_kind(e), wall_s=time.perf_counter() - t0))
+                continue
+            try:
+                seen = scene_from_world(twin).diagram
+            except PerceptionFailure:
+                outcomes.append(Outcome(None, left_view=True, wall_s=time.perf_counter() - t0))
+                continue
+            left = _has_out_of_view_end(seen) and not out_before
+            code = format_code(seen, "gauss")
+            outcomes.append(Outcome(len(seen), left_view=left, code=code, wall_s=time.perf_counter() - t0))
+        return outcomes
+    finally:
+        if own:
+            twin.close()
+
+
+def best(outcomes: Sequence[Outcome]) -> int:
+    """The index of the best outcome (:meth:`Outcome.key`; the first of equals)."""
+    return min(range(len(outcomes)), key=lambda i: (outcomes[i].key(), i))

@@ -1,0 +1,73 @@
+"""The twin of a perceived scene (robot.sim.twin) and the rehearsal of moves on it (robot.rehearsal)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+from robot.loop import same_diagram, scene_from_world  # noqa: E402
+from robot.rehearsal import Outcome, best, rehearse  # noqa: E402
+from robot.sim.tangles import make_tangle  # noqa: E402
+from robot.sim.twin import TwinError, build_twin  # noqa: E402
+from robot.sim.world import World  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def tangle():
+    world = World(seed=4)
+    make_tangle(world, 1, ropes=1, ends="free", seed=4)
+    yield world
+    world.close()
+
+
+def test_the_twin_lays_the_seen_ropes_where_they_lie(tangle):
+    scene = scene_from_world(tangle)
+    twin = build_twin(scene, tangle)
+    try:
+        assert twin.arm is None and len(twin.ropes) == 1
+        assert same_diagram(scene_from_world(twin).diagram, scene.diagram)
+        real, copy = tangle.ropes[0].points(), twin.ropes[0].points()
+        gap = np.linalg.norm(copy[:, None, :2] - real[None, :, :2], axis=2).min(axis=1)
+        assert np.median(gap) < 0.003 and gap.max() < 0.01  # within a few mm of the real rope, seen from above
+        length = tangle.ropes[0].spec.length
+        assert twin.ropes[0].spec.length == pytest.approx(length, rel=0.05)
+    finally:
+        twin.close()
+
+
+def test_a_strand_too_short_for_the_twin_is_refused_with_its_number(tangle):
+    from perception.scene import Scene
+
+    stub = np.array([[300.0, 160.0, 0.0], [310.0, 160.0, 0.0], [318.0, 161.0, 0.0]])  # 18 px: 2 cm of rope
+    with pytest.raises(TwinError, match="strand 1 is .* mm long: too short"):
+        build_twin(Scene.from_polylines([stub], widths=[9.0]), tangle)
+
+
+def test_rehearsals_start_from_the_same_state_and_the_best_is_picked(tangle):
+    scene = scene_from_world(tangle)
+    seen = []
+
+    def run(twin, option):
+        seen.append(twin.ropes[0].points().copy())
+        if option == "fail":
+            from robot.sim.world import Problem, SimulationError
+
+            raise SimulationError("the rope went through the table", [Problem("penetration", 0, 0, "in the table")])
+        if option == "shift":  # drag the whole rope 3 cm sideways: still one crossing
+            import pybullet as pb
+
+            for body in twin.ropes[0].bodies:
+                pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=twin.client)
+                pb.resetBasePositionAndOrientation(body, [pos[0] + 0.03, pos[1], pos[2]], orn,
+                                                   physicsClientId=twin.client)  # fmt: skip
+        twin.settle(1.0)
+
+    outcomes = rehearse(scene, tangle, ["fail", "shift", "stay"], run)
+    assert [o.problem for o in outcomes] == ["penetration", None, None]
+    assert [o.crossings for o in outcomes] == [None, 1, 1]
+    assert all(np.allclose(s, seen[0], atol=1e-9) for s in seen)  # every rehearsal from the twin as built
+    assert best(outcomes) == 1  # no problem first; of equals, the first
+    assert best([Outcome(2), Outcome(0, left_view=True), Outcome(1), Outcome(1)]) == 2
+    assert outcomes[1].to_json()["crossings"] == 1
