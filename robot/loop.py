@@ -467,6 +467,8 @@ SPREAD_LOOKS = 1
 SETTLE_SPEED = 0.002
 SETTLE_HOLD = 0.5
 SETTLE_MAX_S = 6.0
+#: ... and on a twin, after a rehearsed carry (:mod:`robot.rehearsal`), for at most this long (s)
+REHEARSAL_SETTLE_S = 4.0
 
 
 def _settle(world: Any) -> Any:
@@ -572,7 +574,7 @@ def _execute(
     carry_speed: float = paths.CARRY,
     motion: Any = None,
     watch: Callable[[], bool] | None = None,
-    from_above: bool = False,
+    rehearsal: bool = False,
 ) -> bool:
     """Carry out one primitive in the world: the Cartesian path with grasp and release at their waypoints.
 
@@ -581,8 +583,9 @@ def _execute(
     is :func:`_motion`'s plan when the caller made it already. ``watch``, when given, is asked after every
     step of the carry whether the rope already lies as the move means it to; once it has said so and the hand
     has carried on :data:`WATCH_MARGIN_M` more, the hand lets go where it is (the rest of the carry is not
-    made). ``from_above`` puts the arm at once where the path comes down to the grasp (no flight from park
-    is simulated: a rehearsal, :mod:`robot.rehearsal`). Returns True when the carry was cut short so.
+    made). ``rehearsal`` puts the arm at once where the path has come down to the grasp and stops once the
+    hand has let go (no flight from park and back is simulated: :mod:`robot.rehearsal`). Returns True when
+    the carry was cut short so.
     """
     waypoints, joints = motion if motion is not None else _motion(world, kind, table, rope_diameter, r1=r1, lift=lift)
     # follow the planned joint path (its IK is continuous through R1's half turn), row by row; the hand acts
@@ -590,13 +593,15 @@ def _execute(
     tcp = [iiwa.forward_tcp(q, world.tool) for q in joints.path]
     floor: float | None = None  # put the held rope down on top of rope lying at the target, not into it
     last = 0
-    if from_above:  # start at the last row of the approach, above the grasp
-        down = [r for r in range(1, len(joints.path)) if waypoints[int(joints.segment[r])].name == "descend"]
-        last = down[0] - 1 if down else 0
+    if rehearsal:  # start at the last row of the descent, at the grasp
+        at = [r for r in range(1, len(joints.path)) if waypoints[int(joints.segment[r])].name == "grasp"]
+        last = at[0] - 1 if at else 0
         world.put_arm(joints.path[last])
     seen: np.ndarray | None = None  # where the TCP was when ``watch`` first said the move was done
     for row in range(last + 1, len(joints.path)):
         wp = waypoints[int(joints.segment[row])]
+        if rehearsal and wp.name == "retreat":
+            break
         if wp.name == "lower" and world.hand.grasped is not None:  # the rope below may move while lowering
             below = _landing_floor(world, tcp[row][:3, 3], rope_diameter)
             if below is not None and tcp[row][2, 3] < below - 1e-9:
@@ -632,7 +637,8 @@ def _execute(
                 world.park(seconds=1.5)
                 return True
     world.release()
-    world.park(seconds=1.5)
+    if not rehearsal:
+        world.park(seconds=1.5)
     return False
 
 
@@ -728,7 +734,8 @@ def run_episode(
     in a row spread a rope out (:func:`robot.choice.spread_moves`, move kind ``SPREAD``) before 0 is
     trusted; a slipped or missed grasp is retried (:data:`RETRIED`, :data:`MAX_MISSES`). With the geometry
     choice, the first ``rehearse`` candidates the arm can do (None: :data:`robot.rehearsal.REHEARSE`) are tried
-    on a twin of the scene and the one that did best there is made (:mod:`robot.rehearsal`). With ``out``, each
+    on a twin of the scene and the one that did best there is made, in diagrams of at most
+    :data:`robot.rehearsal.REHEARSE_CROSSINGS` crossings (:mod:`robot.rehearsal`). With ``out``, each
     step writes ``step-NN.png`` (the camera image with the grasp and target marked) and, for vision,
     ``recognition-NN.png``; the caller writes the summary (see :func:`write_run`). :attr:`Episode.reason` says
     why it stopped and :attr:`Episode.stop` names the kind.
@@ -749,10 +756,9 @@ def run_episode(
     start = time.perf_counter()
     lift = LIFT if lift is None else lift
     r1 = R1_MODE if r1 is None else r1
-    if rehearse is None:
-        from robot import rehearsal
+    from robot import rehearsal
 
-        rehearse = rehearsal.REHEARSE
+    rehearse = rehearsal.REHEARSE if rehearse is None else rehearse
     if isinstance(costs, str):
         from robot.choice import parse_costs
 
@@ -914,7 +920,7 @@ def run_episode(
                     doable.append((cand, _motion(world, cand.move.kind, cand.table, diameter, r1=r1, lift=lift)))
                 except (UnreachableError, JointLimitError):
                     continue
-                if len(doable) >= max(1, rehearse):
+                if len(doable) >= (max(1, rehearse) if len(scene.diagram) <= rehearsal.REHEARSE_CROSSINGS else 1):
                     break
             if doable:
                 pick, tried = 0, None
@@ -1019,8 +1025,8 @@ def _rehearse(
 
     def run(twin: Any, pair: tuple[Any, Any]) -> None:
         cand, motion = pair
-        _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, from_above=True, **carry)
-        _settle(twin)
+        _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, rehearsal=True, **carry)
+        twin.settle(REHEARSAL_SETTLE_S, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
     try:
         outcomes = rehearse(scene, world, doable, run)

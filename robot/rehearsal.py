@@ -23,11 +23,16 @@ from typing import Any
 from perception.scene import Scene
 from robot.errors import RobotError
 
-__all__ = ["REHEARSE", "Outcome", "rehearse", "best"]
+__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "Outcome", "rehearse", "best"]
 
 #: how many candidate moves (the first the arm can do, in its order) the loop rehearses on a twin before it
 #: makes one; 0 or 1: no rehearsal (the first candidate is made)
 REHEARSE = 3
+#: ... in diagrams of at most this many crossings: the end game, where a tangle brought down to one or two
+#: crossings has long, curled end segments and most moves leave the crossing where it was (session 13: from
+#: one crossing 10 of 40 moves removed it), while from more crossings most moves make fewer (64%), and each
+#: rehearsal costs some 5-10 s
+REHEARSE_CROSSINGS = 2
 
 
 @dataclass(frozen=True)
