@@ -46,6 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--max-steps", type=int, default=None, help="step budget in moves (default: max(12, 3 x the optimal plan))"
     )
+    p.add_argument(
+        "--rehearse",
+        type=int,
+        default=None,
+        help="candidate moves tried on a twin of the scene before a move at <= 2 crossings (default 3; 0: none)",
+    )
     p.add_argument("--out", default="out/untangle", help="run folder (pictures, summary.gif, report.json)")
     p.add_argument("--json", action="store_true", help="print the report as JSON instead of the step lines")
     p.add_argument("--gui", action="store_true", help="open pybullet's window (needs a display)")
@@ -86,6 +92,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _error(f"--crossings must be 1-{limit} for {args.ropes} rope(s), got {args.crossings}")
     if args.max_steps is not None and args.max_steps < 1:
         return _error(f"--max-steps must be at least 1, got {args.max_steps}")
+    if args.rehearse is not None and args.rehearse < 0:
+        return _error(f"--rehearse must be 0 or more (candidate moves rehearsed), got {args.rehearse}")
     import moves
 
     if args.strategy not in moves.STRATEGIES:
@@ -117,6 +125,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         if record.matched_prediction is False:
             line += "  [differs from the prediction: replanning]"
         print(line)
+        if record.seen_right is False:
+            print(f"  truth  {record.truth or '(no rope in view)'}  [the simulation's diagram: this frame was misread]")
+        tried = (record.choice or {}).get("rehearsal")
+        if tried:
+            said = ", ".join(
+                f"{t['move']}: {t['problem'] or ('out of view' if t['left_view'] else t['crossings'])}"
+                + (" (made)" if t["made"] else "")
+                for t in tried
+            )
+            print(f"  rehearsed on a twin: {said}")
         if record.move is not None:
             print(
                 f"  move   {record.move['kind']} on crossing(s) {record.move['crossings']} -> {record.predicted or '-'}"
@@ -130,7 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
 
     ends = "out_of_view" if args.ends == "out" else "free"
-    settings = {k: getattr(args, k) for k in ("seed", "ropes", "crossings", "ends", "strategy", "max_steps", "costs")}
+    names = ("seed", "ropes", "crossings", "ends", "strategy", "max_steps", "costs", "rehearse")
+    settings = {k: getattr(args, k) for k in names}
     with World(seed=args.seed, gui=args.gui) as world:
         try:
             tangle = make_tangle(world, args.crossings, ropes=args.ropes, ends=ends, seed=args.seed)
@@ -151,6 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             on_step=show,
             settings=settings,
             costs=costs,
+            rehearse=args.rehearse,
         )
     write_run(episode, args.out)
     if args.json:

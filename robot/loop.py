@@ -318,7 +318,8 @@ class StepRecord:
     (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken). For a perceiver other
     than the oracle, ``truth`` is the diagram the camera would see if it read the ropes' links (the oracle's,
     :func:`scene_from_world`) and ``seen_right`` whether ``observed`` is that diagram (:func:`same_diagram`):
-    a perception error, whether or not the predicted/observed check caught it."""
+    a perception error, whether or not the predicted/observed check caught it. ``rehearsal`` names the
+    picture of the move's rehearsals (:mod:`robot.rehearsal`), when it was rehearsed in a run with pictures."""
 
     index: int
     observed: str
@@ -335,6 +336,7 @@ class StepRecord:
     wall_s: float = 0.0
     truth: str | None = None
     seen_right: bool | None = None
+    rehearsal: str | None = None
 
 
 @dataclass
@@ -925,9 +927,15 @@ def run_episode(
             if doable:
                 pick, tried = 0, None
                 if len(doable) > 1:
-                    pick, tried = _rehearse(scene, world, doable, diameter, r1=r1, lift=lift, carry_speed=carry_speed)
+                    pick, tried, strip = _rehearse(
+                        scene, world, doable, diameter, pictures=out_dir is not None, r1=r1, lift=lift,
+                        carry_speed=carry_speed,
+                    )  # fmt: skip
                     if isinstance(tried, str):
                         record.note = "; ".join(filter(None, [record.note, tried]))
+                    if strip is not None and out_dir is not None:
+                        record.rehearsal = f"rehearsal-{index:02d}.png"
+                        _save_png(out_dir / record.rehearsal, strip)
                 chosen, motion = doable[pick]
                 step = chosen.move
                 record.choice = chosen.to_json(scene)
@@ -1015,12 +1023,12 @@ def run_episode(
 
 
 def _rehearse(
-    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, **carry: Any
-) -> tuple[int, list[dict[str, Any]] | str]:
+    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, *, pictures: bool, **carry: Any
+) -> tuple[int, list[dict[str, Any]] | str, np.ndarray | None]:
     """Rehearse the (candidate, joint plan) pairs on a twin of ``scene`` (:mod:`robot.rehearsal`): the index
-    of the one to make and each one's outcome as JSON (the pick marked), or index 0 and why there was no
-    rehearsal (no faithful twin)."""
-    from robot.rehearsal import best, rehearse
+    of the one to make, each one's outcome as JSON (the one made marked) and, with ``pictures``, the twin's
+    images after each side by side; or index 0 and why there was no rehearsal (no faithful twin)."""
+    from robot.rehearsal import best, draw_rehearsals, rehearse
     from robot.sim.twin import TwinError
 
     def run(twin: Any, pair: tuple[Any, Any]) -> None:
@@ -1029,13 +1037,20 @@ def _rehearse(
         twin.settle(REHEARSAL_SETTLE_S, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
     try:
-        outcomes = rehearse(scene, world, doable, run)
+        outcomes = rehearse(scene, world, doable, run, pictures=pictures)
     except TwinError as e:
-        return 0, f"not rehearsed: {e}"
+        return 0, f"not rehearsed: {e}", None
     pick = best(outcomes)
-    tried = [{"move": cand.move.kind.value, **o.to_json(), "made": k == pick} for k, ((cand, _), o) in
-             enumerate(zip(doable, outcomes))]  # fmt: skip
-    return pick, tried
+    labels = [_move_label(cand.move) for cand, _ in doable]
+    tried = [{"move": label, **o.to_json(), "made": k == pick} for k, (label, o) in enumerate(zip(labels, outcomes))]
+    return pick, tried, draw_rehearsals(outcomes, labels, pick) if pictures else None
+
+
+def _move_label(move: Any) -> str:
+    """A move in a few words: its kind, crossings and, for an end pull, which end (``END 2 tail``)."""
+    text = f"{move.kind.value} {','.join(str(c) for c in move.crossings)}"
+    end = getattr(move, "end", None)
+    return text + (f" {end[1]}" if end else "")
 
 
 def _first_doable(world: Any, options: Sequence[Any], rope_diameter: float, lift: float) -> tuple[Any, Any]:

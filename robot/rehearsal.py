@@ -17,13 +17,13 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from perception.scene import Scene
 from robot.errors import RobotError
 
-__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "Outcome", "rehearse", "best"]
+__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "Outcome", "rehearse", "best", "draw_rehearsals"]
 
 #: how many candidate moves (the first the arm can do, in its order) the loop rehearses on a twin before it
 #: makes one; 0 or 1: no rehearsal (the first candidate is made)
@@ -39,13 +39,15 @@ REHEARSE_CROSSINGS = 2
 class Outcome:
     """What one rehearsed move left in the twin: its diagram's ``crossings`` (None when it could not be
     seen), whether a rope was dragged partly out of view (``left_view``), the simulation ``problem`` that
-    stopped it (None when it ran), the diagram's Gauss code and the rehearsal's wall time."""
+    stopped it (None when it ran), the diagram's Gauss code, the rehearsal's wall time and, when asked for,
+    the camera's ``image`` of the twin afterwards (RGB; not in the JSON)."""
 
     crossings: int | None
     left_view: bool = False
     problem: str | None = None
     code: str | None = None
     wall_s: float = 0.0
+    image: Any = field(default=None, compare=False, repr=False)
 
     def key(self) -> tuple[bool, bool, float]:
         """Sort key, best first: no problem, in view, fewest crossings."""
@@ -69,10 +71,12 @@ def rehearse(
     run: Callable[[Any, Any], None],
     *,
     twin: Any = None,
+    pictures: bool = False,
 ) -> list[Outcome]:
     """Rehearse each of ``options`` on a twin of ``scene`` (built from ``world``'s ropes, or the ``twin``
     given), every one from the twin's state as built: ``run(twin, option)`` carries it out (and lets the rope
-    settle; a RobotError is the rehearsal's problem). Returns one :class:`Outcome` per option; raises
+    settle; a RobotError is the rehearsal's problem); with ``pictures`` each outcome holds the camera's image
+    of the twin afterwards. Returns one :class:`Outcome` per option; raises
     :class:`robot.sim.twin.TwinError` when no faithful twin can be made."""
     from knotcore.notation import format as format_code
     from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world
@@ -90,20 +94,54 @@ def rehearse(
             try:
                 run(twin, option)
             except RobotError as e:
-                outcomes.append(Outcome(None, problem=_failure_kind(e), wall_s=time.perf_counter() - t0))
+                image = _picture(twin) if pictures else None
+                outcomes.append(Outcome(None, problem=_failure_kind(e), wall_s=time.perf_counter() - t0, image=image))
                 continue
+            image = _picture(twin) if pictures else None
             try:
                 seen = scene_from_world(twin).diagram
             except PerceptionFailure:
-                outcomes.append(Outcome(None, left_view=True, wall_s=time.perf_counter() - t0))
+                outcomes.append(Outcome(None, left_view=True, wall_s=time.perf_counter() - t0, image=image))
                 continue
             left = _has_out_of_view_end(seen) and not out_before
             code = format_code(seen, "gauss")
-            outcomes.append(Outcome(len(seen), left_view=left, code=code, wall_s=time.perf_counter() - t0))
+            wall = time.perf_counter() - t0
+            outcomes.append(Outcome(len(seen), left_view=left, code=code, wall_s=wall, image=image))
         return outcomes
     finally:
         if own:
             twin.close()
+
+
+def _picture(twin: Any) -> Any:
+    """The twin as the camera sees it, the hand opened and put out of view at once."""
+    from robot.sim.render import render
+    from robot.sim.world import PARK_Q
+
+    twin.release()
+    twin.put_arm(PARK_Q)
+    return render(twin).rgb[..., :3]
+
+
+def draw_rehearsals(outcomes: Sequence[Outcome], labels: Sequence[str], made: int) -> Any:
+    """The twin's camera image after each rehearsal, side by side at half size, each captioned with its
+    move (``labels``) and what it left; the one ``made`` framed in green. None when no outcome has an image."""
+    import cv2
+    import numpy as np
+
+    tiles = []
+    for k, (o, label) in enumerate(zip(outcomes, labels)):
+        if o.image is None:
+            continue
+        tile = cv2.resize(
+            np.ascontiguousarray(o.image, dtype=np.uint8), None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA
+        )
+        left = o.problem or ("rope out of view" if o.left_view else f"{o.crossings} crossing(s)")
+        for row, text in enumerate((f"{label}", f"-> {left}" + ("  (made)" if k == made else ""))):
+            cv2.putText(tile, text, (4, 14 + 14 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+        colour = (40, 170, 40) if k == made else (200, 200, 200)
+        tiles.append(cv2.copyMakeBorder(tile, 3, 3, 3, 3, cv2.BORDER_CONSTANT, value=colour))
+    return np.concatenate(tiles, axis=1) if tiles else None
 
 
 def best(outcomes: Sequence[Outcome]) -> int:

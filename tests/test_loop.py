@@ -122,6 +122,12 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
     if report["steps"][0]["move"]["kind"] == "END":
         assert choice["end_passes"] in ("over", "under") and choice["end_px"] > 0
     assert report["stop"] == "success" and report["max_steps"] == 12
+    tried = choice["rehearsal"]  # at one crossing the candidates were rehearsed on a twin first
+    assert len(tried) >= 2 and sum(t["made"] for t in tried) == 1
+    made = next(t for t in tried if t["made"])
+    fine = [t for t in tried if t["problem"] is None and not t["left_view"]]
+    assert not fine or made["crossings"] == min(t["crossings"] for t in fine)  # the one that did best
+    assert report["steps"][0]["rehearsal"] == "rehearsal-00.png" and (tmp_path / "rehearsal-00.png").exists()
     assert (tmp_path / "summary.gif").exists() and (tmp_path / "step-00.png").exists()
     assert json.loads((tmp_path / "report.json").read_text())["success"] is True
 
@@ -133,6 +139,8 @@ def test_cli_refuses_bad_arguments(capsys):
     assert "--crossings must be 1-8" in capsys.readouterr().err
     assert main(["untangle", "--strategy", "nope", "--oracle"]) == 2
     assert "unknown strategy" in capsys.readouterr().err
+    assert main(["untangle", "--rehearse", "-1", "--oracle"]) == 2
+    assert "--rehearse must be 0 or more" in capsys.readouterr().err
 
 
 def test_vision_perceiver_takes_a_pipeline_or_a_method():

@@ -29,7 +29,9 @@ def test_the_twin_lays_the_seen_ropes_where_they_lie(tangle):
         assert twin.arm is None and len(twin.ropes) == 1
         assert same_diagram(scene_from_world(twin).diagram, scene.diagram)
         real, copy = tangle.ropes[0].points(), twin.ropes[0].points()
-        gap = np.linalg.norm(copy[:, None, :2] - real[None, :, :2], axis=2).min(axis=1)
+        t = np.linspace(0.0, 1.0, 20)[:, None, None]  # the real rope's centreline, a point every mm or so
+        dense = (real[:-1, None] * (1 - t.transpose(1, 0, 2)) + real[1:, None] * t.transpose(1, 0, 2)).reshape(-1, 3)
+        gap = np.linalg.norm(copy[:, None, :2] - dense[None, :, :2], axis=2).min(axis=1)
         assert np.median(gap) < 0.003 and gap.max() < 0.01  # within a few mm of the real rope, seen from above
         length = tangle.ropes[0].spec.length
         assert twin.ropes[0].spec.length == pytest.approx(length, rel=0.05)
@@ -71,3 +73,24 @@ def test_rehearsals_start_from_the_same_state_and_the_best_is_picked(tangle):
     assert best(outcomes) == 1  # no problem first; of equals, the first
     assert best([Outcome(2), Outcome(0, left_view=True), Outcome(1), Outcome(1)]) == 2
     assert outcomes[1].to_json()["crossings"] == 1
+
+
+def test_a_trace_that_turns_back_sharper_than_the_links_is_smoothed_before_it_is_laid():
+    from perception.scene import Scene
+    from robot.sim.rope import RopeSpec
+    from robot.sim.twin import _lay, twin_centrelines
+
+    with World(seed=1) as world:
+        line = np.column_stack([np.full(30, 0.5), np.linspace(-0.2, 0.2, 30), np.full(30, 0.006)])
+        world.add_rope(line, RopeSpec(length=0.39))
+        spec, link = world.ropes[0].spec, world.ropes[0].link_length
+        # the trace runs right, turns back 10 px, and runs right again (a tracer's hook at a stop)
+        hook = np.array([[150.0, 160.0, 0.0], [320.0, 160.0, 0.0], [310.0, 162.0, 0.0], [500.0, 163.0, 0.0]])
+        scene = Scene.from_polylines([hook], widths=[9.0])
+        with World(seed=1, arm=False) as bare, pytest.raises(ValueError, match="folds too sharply"):
+            _lay(bare, *twin_centrelines(scene, world.camera, spec.diameter)[0], spec, link)
+        twin = build_twin(scene, world)  # smoothed, then laid
+        try:
+            assert len(twin.ropes) == 1 and len(scene_from_world(twin).diagram) == 0
+        finally:
+            twin.close()

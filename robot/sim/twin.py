@@ -35,9 +35,13 @@ class TwinError(RobotError):
     that changed when the twin settled)."""
 
 
-def twin_centrelines(scene: Scene, camera: Any, diameter: float) -> list[tuple[np.ndarray, np.ndarray]]:
+def twin_centrelines(
+    scene: Scene, camera: Any, diameter: float, *, smooth: bool = False
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per strand of ``scene``: its centreline (table frame, (n, 3), over passages lifted one ``diameter``) and
-    its flat rest shape, from the image polyline cast onto the table through ``camera``."""
+    its flat rest shape, from the image polyline cast onto the table through ``camera``; with ``smooth`` the
+    polyline is first smoothed over half a rope diameter (a traced rope can turn back within a pixel or two,
+    sharper than the rope's links can follow)."""
     mpp = camera.metres_per_pixel(0.0)
     d_px = diameter / mpp
     flat, ramp = 1.2 * d_px, 2.0 * d_px  # the bump of robot.sim.tangles._heights, in pixels of arc
@@ -49,6 +53,8 @@ def twin_centrelines(scene: Scene, camera: Any, diameter: float) -> list[tuple[n
     out = []
     for k, rope in enumerate(scene.ropes):
         poly = _dense(np.asarray(rope.polyline, dtype=float), 2.0)
+        if smooth:
+            poly = _smooth(poly, 0.5 * d_px / 2.0)  # sigma in vertices 2 px apart
         arcs = arc_lengths(poly)
         lift = np.zeros(len(poly))
         for c in scene.crossings.values():
@@ -62,12 +68,34 @@ def twin_centrelines(scene: Scene, camera: Any, diameter: float) -> list[tuple[n
     return out
 
 
+def _smooth(poly: np.ndarray, sigma: float) -> np.ndarray:
+    """The polyline smoothed along its length by a Gaussian of ``sigma`` vertices, its end points kept."""
+    if sigma <= 0 or len(poly) < 5:
+        return poly
+    import cv2
+
+    out = np.column_stack(
+        [cv2.GaussianBlur(poly[:, k].reshape(-1, 1), (1, 0), sigmaX=0, sigmaY=sigma, borderType=cv2.BORDER_REPLICATE)
+         for k in range(2)]
+    ).reshape(len(poly), 2)  # fmt: skip
+    out[0], out[-1] = poly[0], poly[-1]
+    return out
+
+
 def _dense(poly: np.ndarray, step: float) -> np.ndarray:
     """The polyline with vertices at most ``step`` px apart (so that the lift bumps are resolved)."""
     arcs = arc_lengths(poly)
     n = max(2, int(math.ceil(arcs[-1] / step)) + 1)
     s = np.linspace(0.0, arcs[-1], n)
     return np.column_stack([np.interp(s, arcs, poly[:, 0]), np.interp(s, arcs, poly[:, 1])])
+
+
+def _lay(twin: World, line: np.ndarray, rest: np.ndarray, spec: Any, link: float) -> None:
+    """Add a rope along ``line`` (rest shape ``rest``) with ``spec``'s physics and links of about ``link`` m;
+    ValueError when the line folds too sharply for such links."""
+    length = float(np.sum(np.linalg.norm(np.diff(line, axis=0), axis=1)))
+    n = max(2, round(length / link))
+    twin.add_rope(line, dataclasses.replace(spec, length=length * (1 - 1e-9), link_length=length / n), rest=rest)
 
 
 def build_twin(scene: Scene, world: World, *, settle_s: float | None = None) -> World:
@@ -82,16 +110,20 @@ def build_twin(scene: Scene, world: World, *, settle_s: float | None = None) -> 
     spec, link = model.spec, float(model.link_length)
     twin = World(seed=world.seed, arm=False, camera=world.camera, solver_iterations=world.solver_iterations)
     try:
-        for k, (line, rest) in enumerate(twin_centrelines(scene, world.camera, spec.diameter)):
+        lines = twin_centrelines(scene, world.camera, spec.diameter)
+        smoothed = None
+        for k, (line, rest) in enumerate(lines):
             length = float(np.sum(np.linalg.norm(np.diff(line, axis=0), axis=1)))
             if length < 2 * link:
                 raise TwinError(f"strand {k + 1} is {length * 1000:.0f} mm long: too short to lay in the twin")
-            n = max(2, round(length / link))
-            rope_spec = dataclasses.replace(spec, length=length * (1 - 1e-9), link_length=length / n)
             try:
-                twin.add_rope(line, rope_spec, rest=rest)
-            except ValueError as e:
-                raise TwinError(f"strand {k + 1} cannot be laid in the twin: {e}") from e
+                _lay(twin, line, rest, spec, link)
+            except ValueError:  # the trace turns back sharper than the links can follow: smooth it and try again
+                smoothed = smoothed or twin_centrelines(scene, world.camera, spec.diameter, smooth=True)
+                try:
+                    _lay(twin, *smoothed[k], spec, link)
+                except ValueError as e:
+                    raise TwinError(f"strand {k + 1} cannot be laid in the twin: {e}") from e
         # strands seen touching side by side may be laid a little into each other: let the contacts push them
         # apart before the state is checked
         twin.step(_UNCHECKED_S, check=False)
