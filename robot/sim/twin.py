@@ -19,7 +19,7 @@ import numpy as np
 
 from perception.scene import Scene, arc_lengths
 from robot.errors import RobotError
-from robot.sim.world import World
+from robot.sim.world import SimulationError, World
 
 __all__ = ["TwinError", "twin_centrelines", "build_twin", "TWIN_SETTLE_S"]
 
@@ -127,7 +127,10 @@ def build_twin(scene: Scene, world: World, *, settle_s: float | None = None) -> 
         # strands seen touching side by side may be laid a little into each other: let the contacts push them
         # apart before the state is checked
         twin.step(_UNCHECKED_S, check=False)
-        twin.settle(TWIN_SETTLE_S if settle_s is None else settle_s)
+        try:
+            twin.settle(TWIN_SETTLE_S if settle_s is None else settle_s)
+        except SimulationError as e:
+            raise TwinError(f"the twin did not settle: {e}") from e
         try:
             seen = scene_from_world(twin).diagram
         except PerceptionFailure as e:
