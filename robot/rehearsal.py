@@ -2,8 +2,9 @@
 did best there.
 
 The candidates are the first moves of the cheapest plans (:func:`robot.choice.ranked_moves`), in the arm's
-order, that the arm has a joint path for; all of them start a plan of the same (cheapest) cost, so the
-planner has no reason to prefer one, and how a rope answers a pull is what the diagram cannot say. Each is
+order, that the arm has a joint path for; all of them start a cheapest plan (or, from a diagram where moves
+failed before, one dearer by the loop's failure memory), so the planner has no reason to prefer one, and how a
+rope answers a pull is what the diagram cannot say. Each is
 carried out on a twin (:func:`robot.sim.twin.build_twin`: the scene's ropes laid where they were seen, so a
 twin of a misread scene is as wrong as the reading), with the same joint path the arm would follow, from the
 same saved state. A rehearsal is judged by the twin's diagram afterwards (:class:`Outcome`): no simulation
