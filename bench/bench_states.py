@@ -78,7 +78,6 @@ def run_key(source: dict[str, Any], at: int, moves: int, variant: dict[str, Any]
 
 def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
     """Replay one source episode to its state and run the variants from there; one record per run."""
-    import pybullet as pb
 
     from robot.loop import OraclePerceiver, run_episode, world_crossings
     from robot.sim.tangles import make_tangle
@@ -98,12 +97,9 @@ def run_state(job: dict[str, Any]) -> list[dict[str, Any]]:
                 "replay_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
         if reached != at or ep.success:  # the code changed since the source ran, and the replay went elsewhere
             return [{**base, "key": k, "variant": v["name"], "repeat": r, "skipped": True} for k, v, r in job["runs"]]
-        state = pb.saveState(physicsClientId=world.client)
-        rests = [rope.rest.copy() for rope in world.ropes]
+        state = world.snapshot()  # pybullet's state and the ropes' rest turns, kept outside it
         for key, variant, repeat in job["runs"]:
-            pb.restoreState(stateId=state, physicsClientId=world.client)
-            for rope, rest in zip(world.ropes, rests, strict=True):
-                rope.rest[:] = rest
+            world.restore(state)
             t1 = time.perf_counter()
             with bench_settings.applied(variant["settings"]):
                 run = run_episode(

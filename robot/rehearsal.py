@@ -71,11 +71,10 @@ def rehearse(
     options: Sequence[Any],
     run: Callable[[Any, Any], None],
     *,
-    twin: Any = None,
     pictures: bool = False,
 ) -> list[Outcome]:
-    """Rehearse each of ``options`` on a twin of ``scene`` (built from ``world``'s ropes, or the ``twin``
-    given), every one from the twin's state as built: ``run(twin, option)`` carries it out (and lets the rope
+    """Rehearse each of ``options`` on a twin of ``scene`` (built from ``world``'s ropes), every one from the
+    twin's state as built: ``run(twin, option)`` carries it out (and lets the rope
     settle; a RobotError is the rehearsal's problem); with ``pictures`` each outcome holds the camera's image
     of the twin afterwards. Returns one :class:`Outcome` per option; raises
     :class:`robot.sim.twin.TwinError` when no faithful twin can be made."""
@@ -83,8 +82,7 @@ def rehearse(
     from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world
     from robot.sim.twin import build_twin
 
-    own = twin is None
-    twin = build_twin(scene, world) if own else twin
+    twin = build_twin(scene, world)
     try:
         start = twin.snapshot()
         out_before = _has_out_of_view_end(scene.diagram)
@@ -110,8 +108,7 @@ def rehearse(
             outcomes.append(Outcome(len(seen), left_view=left, code=code, wall_s=wall, image=image))
         return outcomes
     finally:
-        if own:
-            twin.close()
+        twin.close()
 
 
 def _picture(twin: Any) -> Any:
