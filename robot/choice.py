@@ -31,6 +31,7 @@ from moves.costs import Costs
 from perception.scene import RopeGeometry, Scene
 from robot.errors import RobotError
 from robot.grasp import (
+    GraspError,
     GraspPlan,
     GraspRule,
     TablePlan,
@@ -48,6 +49,7 @@ __all__ = [
     "Candidate",
     "Drag",
     "grasp_for",
+    "grasp_variants",
     "first_moves",
     "move_key",
     "MoveMemory",
@@ -117,6 +119,12 @@ SURE_KEPT_MIN = 0.5
 #: in session 9's episodes pulls of such loops made progress 4 times in 16, but the fallback pulls they would
 #: give way to removed fewer crossings still (docs/untangling.md)
 LONG_LOOP_PX = math.inf
+#: a grasp variant's pull is this many times the construction's own (:func:`grasp_variants`): a loop pulled
+#: tight that stays a small kink, or an end drawn back short of its crossing, often goes with more pull
+VARIANT_PULL = 1.5
+#: ... and a variant whose pull the view and reach limits leave shorter than this (px) is not rehearsed (a leg by
+#: the border pulled 2 px was rehearsed, left its loop in place, and was made as the least bad)
+VARIANT_MIN_PULL_PX = 30.0
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
@@ -130,7 +138,7 @@ class Candidate:
     an end pull's path crosses (:func:`pull_crossings`); ``failures`` how often the same move made no
     progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``); ``doubt`` how
     little its grasp can be trusted to make progress (:func:`pull_doubt`: 0 sure, 1 doubtful, 2 a long
-    tightening)."""
+    tightening); ``variant`` names a grasp other than the move's own (:func:`grasp_variants`), empty for its own."""
 
     move: AbstractMove
     plan_cost: float
@@ -143,6 +151,7 @@ class Candidate:
     crossed: int = 0
     failures: int = 0
     doubt: int = 0
+    variant: str = ""
 
     @property
     def doubtful(self) -> bool:
@@ -175,6 +184,8 @@ class Candidate:
             "drag_px": round(self.drag_px, 1) if math.isfinite(self.drag_px) else None,
             "effort": round(self.effort, 1) if math.isfinite(self.effort) else None,
         }
+        if self.variant:
+            out["variant"] = self.variant
         end = self.move.end
         if scene is not None and self.move.kind is MoveKind.END and end is not None:
             strand, side = end
@@ -256,6 +267,8 @@ def grasp_for(
     r1: str = "flip",
     flip_beyond: float | None = None,
     end_arc: float | None = None,
+    alternative: int = 0,
+    pull: float = 1.0,
 ) -> tuple[GraspPlan, TablePlan, float]:
     """The grasp the loop executes for a knotcore ``move`` on ``scene``: for an end pull whose end passes over,
     the tip carry where it applies (:data:`TIP_CARRIES`), else the seed's construction
@@ -265,16 +278,27 @@ def grasp_for(
     ``r1="tighten"`` an R1 is pulled tight by a leg (:func:`robot.grasp.plan_r1_tighten`; flipped when neither
     leg is long enough; a loop longer than ``robot.grasp.TIGHTEN_MAX_LOOP_PX`` raises GraspError, so that the
     loop prefers another move, and its last resort flips it).
+    ``alternative`` 1 asks for the other construction where a move has two (:func:`grasp_alternatives`): the
+    other leg of a tightened R1, the seed's ring pull instead of a tip carry; ``pull`` scales the pull (grasp to
+    target) before the view and reach limits (not a flip's or a tip carry's, which are placed, not pulled).
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or
-    ValueError when no grasp can be planned."""
+    ValueError when no grasp can be planned (GraspError when the move has no such alternative)."""
     from robot import loop
 
+    if alternative not in (0, 1):
+        raise ValueError(f"alternative must be 0 or 1, got {alternative}")
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
     tip = plan_tip_carry(scene, move, margin=loop.TIP_VIEW_MARGIN_PX) if TIP_CARRIES else None
     tightened = None
     if r1 == "tighten" and move.kind is MoveKind.R1:  # the leg with most of its pull in view; no leg: the flip
-        legs = plan_r1_tighten(scene, move)
-        tightened = max(legs, key=lambda p: loop._in_view_target(p, world.camera).pull_px) if legs else None
+        legs = sorted(plan_r1_tighten(scene, move), key=lambda p: -loop._in_view_target(p, world.camera).pull_px)
+        if alternative >= len(legs) > 0:
+            raise GraspError(f"{move!r}: the loop has no other leg to pull tight")
+        tightened = legs[alternative] if legs else None
+    if alternative and tightened is None:
+        if tip is None:
+            raise GraspError(f"{move!r}: no other grasp construction for this move")
+        tip = None  # the seed's ring pull instead
     gplan = replace(tightened or tip or plan_grasp(scene, move), lift_m=lift)  # the height the loop carries it at
     planned = gplan.pull_px
     if r1 in ("flip", "tighten") and gplan.rotation is not None:
@@ -287,6 +311,12 @@ def grasp_for(
         planned = gplan.pull_px
     if seed_end:
         gplan = _clearest_end_pull(scene, gplan, world, move.end[1])
+    if pull != 1.0 and gplan.rotation is None and gplan.rule is not GraspRule.TIP_CARRY:
+        g, t = np.array(gplan.grasp, dtype=float), np.array(gplan.target, dtype=float)
+        t = g + pull * (t - g)
+        note = f"the pull scaled x{pull:g}"
+        gplan = replace(gplan, target=(float(t[0]), float(t[1])), warnings=(*gplan.warnings, note))
+        planned = gplan.pull_px
     gplan = loop._in_view_target(gplan, world.camera, margin=loop.TIP_VIEW_MARGIN_PX if tip is not None else None)
     table = gplan.to_table(world.camera)
     target, kept = loop.reachable_target(world, table.grasp_xy, table.target_xy, height=lift + diameter / 2)
@@ -439,38 +469,89 @@ def ranked_moves(
     diagram before (the loop's memory): each such time counts :data:`FAILURE_COST` against the move, and the
     first moves of plans up to that much dearer become candidates too, so that a move that failed here gives
     way to an equally cheap one, then to dearer ones, rather than being made again and again."""
-    from robot.sim.reach import in_reach
-
     failed = failed or {}
     slack = FAILURE_COST * max(failed.values(), default=0)
+    options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
     out = []
     for step, cost in first_moves(scene.diagram, costs, slack=slack):
-        failures = failed.get(move_key(step), 0)
-        try:
-            move = step.to_move(scene.diagram)
-            gplan, table, kept = grasp_for(
-                scene, move, world, mask=mask, lift=lift, r1=r1, flip_beyond=flip_beyond, end_arc=end_arc
-            )
-        except (RobotError, ValueError) as e:
-            out.append(Candidate(step, cost, error=str(e), failures=failures))
-            continue
-        points = np.array([gplan.grasp, gplan.target])
-        reach = bool(np.all(in_reach(mask, points))) if mask is not None else True
-        drag, crossed = gplan.pull_px, 0
-        rope = scene.ropes[gplan.strand]
-        if move.kind is MoveKind.END and move.end is not None:
-            drag += gplan.arc_length if move.end[1] == "head" else rope.length - gplan.arc_length
-            if gplan.rule is not GraspRule.TIP_CARRY:  # a tip carry's path crosses nothing by construction
-                crossed = pull_crossings(scene, gplan, move.end[1])
-        elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
-            drag += 2 * math.pi * gplan.construction.circle[2]
-        doubt = pull_doubt(scene, move, gplan, kept)
-        out.append(
-            Candidate(
-                step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures, doubt=doubt
-            )
-        )
+        out.append(_candidate(scene, world, step, cost, failed.get(move_key(step), 0), options))
     return sorted(out, key=Candidate.sort_key)
+
+
+def grasp_variants(
+    scene: Scene,
+    world: Any,
+    cand: Candidate,
+    *,
+    mask: np.ndarray | None,
+    lift: float,
+    r1: str = "flip",
+    flip_beyond: float | None = None,
+    end_arc: float | None = None,
+) -> list[Candidate]:
+    """Other grasps for ``cand``'s move, for the loop to rehearse when the candidates' own grasps all fail on
+    the twin (:mod:`robot.rehearsal`): the move's other construction (:func:`grasp_for`'s ``alternative``),
+    then each construction with its pull :data:`VARIANT_PULL` times as long, each labelled (``variant``);
+    those that cannot be planned, that grasp and pull as another already does, or whose pull the limits cut
+    below :data:`SURE_KEPT_MIN` of it or :data:`VARIANT_MIN_PULL_PX` are left out."""
+    options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
+    out: list[Candidate] = []
+    seen = [cand.gplan]
+    for alternative, pull in ((1, 1.0), (0, VARIANT_PULL), (1, VARIANT_PULL)):
+        name = ", ".join(filter(None, ["other grasp" if alternative else "", f"pull x{pull:g}" if pull != 1 else ""]))
+        var = _candidate(scene, world, cand.move, cand.plan_cost, cand.failures, options, alternative, pull, name)
+        if var.gplan is None or any(_same_grasp(var.gplan, g) for g in seen):
+            continue
+        if var.gplan.rotation is None and (var.kept < SURE_KEPT_MIN or var.gplan.pull_px < VARIANT_MIN_PULL_PX):
+            continue  # the view or the arm's reach leaves too little of the pull
+        seen.append(var.gplan)
+        out.append(var)
+    return out
+
+
+def _same_grasp(a: GraspPlan, b: GraspPlan | None, tol: float = 2.0) -> bool:
+    """Whether two grasp plans grasp and put down the rope within ``tol`` px of each other."""
+    if b is None:
+        return False
+    near = [math.dist(p, q) <= tol for p, q in ((a.grasp, b.grasp), (a.target, b.target))]
+    return all(near) and a.rotation == b.rotation
+
+
+def _candidate(
+    scene: Scene,
+    world: Any,
+    step: AbstractMove,
+    cost: float,
+    failures: int,
+    options: Mapping[str, Any],
+    alternative: int = 0,
+    pull: float = 1.0,
+    variant: str = "",
+) -> Candidate:
+    """``step`` with its grasp by :func:`grasp_for` and the numbers the ranking weighs (:class:`Candidate`)."""
+    from robot.sim.reach import in_reach
+
+    try:
+        move = step.to_move(scene.diagram)
+        gplan, table, kept = grasp_for(scene, move, world, alternative=alternative, pull=pull, **options)
+    except (RobotError, ValueError) as e:
+        return Candidate(step, cost, error=str(e), failures=failures, variant=variant)
+    mask = options.get("mask")
+    points = np.array([gplan.grasp, gplan.target])
+    reach = bool(np.all(in_reach(mask, points))) if mask is not None else True
+    drag, crossed = gplan.pull_px, 0
+    rope = scene.ropes[gplan.strand]
+    if move.kind is MoveKind.END and move.end is not None:
+        drag += gplan.arc_length if move.end[1] == "head" else rope.length - gplan.arc_length
+        if gplan.rule is not GraspRule.TIP_CARRY:  # a tip carry's path crosses nothing by construction
+            crossed = pull_crossings(scene, gplan, move.end[1])
+    elif move.kind is MoveKind.R1 and gplan.construction.circle is not None:
+        drag += 2 * math.pi * gplan.construction.circle[2]
+    doubt = pull_doubt(scene, move, gplan, kept)
+    return Candidate(
+        step, cost, gplan, table, reach, kept, float(drag), crossed=crossed, failures=failures, doubt=doubt,
+        variant=variant,
+    )  # fmt: skip
 
 
 def doubtful_pull(scene: Scene, move: Any, gplan: GraspPlan) -> bool:

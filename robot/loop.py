@@ -16,10 +16,11 @@ or at the step budget. Failures are reported in the :class:`Episode`, never hidd
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
@@ -927,9 +928,10 @@ def run_episode(
             if doable:
                 pick, tried = 0, None
                 if len(doable) > 1:
-                    pick, tried, strip = _rehearse(
-                        scene, world, doable, diameter, pictures=out_dir is not None, r1=r1, lift=lift,
-                        carry_speed=carry_speed,
+                    more = _variants(scene, world, doable, diameter, options, rehearsal.REHEARSE_VARIANTS, r1=r1)
+                    pick, doable, tried, strip = _rehearse(
+                        scene, world, doable, diameter, pictures=out_dir is not None, variants=more, r1=r1,
+                        lift=lift, carry_speed=carry_speed,
                     )  # fmt: skip
                     if isinstance(tried, str):
                         record.note = "; ".join(filter(None, [record.note, tried]))
@@ -1023,11 +1025,20 @@ def run_episode(
 
 
 def _rehearse(
-    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, *, pictures: bool, **carry: Any
-) -> tuple[int, list[dict[str, Any]] | str, np.ndarray | None]:
-    """Rehearse the (candidate, joint plan) pairs on a twin of ``scene`` (:mod:`robot.rehearsal`): the index
-    of the one to make, each one's outcome as JSON (the one made marked) and, with ``pictures``, the twin's
-    images after each side by side; or index 0 and why there was no rehearsal (no faithful twin)."""
+    scene: Scene,
+    world: Any,
+    doable: Sequence[tuple[Any, Any]],
+    diameter: float,
+    *,
+    pictures: bool,
+    variants: Iterable[tuple[Any, Any]] = (),
+    **carry: Any,
+) -> tuple[int, list[tuple[Any, Any]], list[dict[str, Any]] | str, np.ndarray | None]:
+    """Rehearse the (candidate, joint plan) pairs on a twin of ``scene`` (:mod:`robot.rehearsal`), up to the
+    first that leaves the twin with the crossings its move was planned to leave, then as far as needed the
+    ``variants`` pairs: the index of the one to make among the pairs rehearsed, those pairs, each one's outcome
+    as JSON (the one made marked) and, with ``pictures``, the twin's images after each side by side; or index 0,
+    ``doable`` and why there was no rehearsal (no faithful twin)."""
     from robot.rehearsal import best, draw_rehearsals, rehearse
     from robot.sim.twin import TwinError
 
@@ -1036,21 +1047,54 @@ def _rehearse(
         _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, rehearsal=True, **carry)
         twin.settle(REHEARSAL_SETTLE_S, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
+    def enough(pair: tuple[Any, Any], outcome: Any) -> bool:
+        return bool(outcome.reached(len(pair[0].move.result)))
+
+    pairs: list[tuple[Any, Any]] = []
+
+    def drawn() -> Iterator[tuple[Any, Any]]:  # the pairs, noted as rehearse() takes them
+        for pair in itertools.chain(doable, variants):
+            pairs.append(pair)
+            yield pair
+
     try:
-        outcomes = rehearse(scene, world, doable, run, pictures=pictures)
+        outcomes = rehearse(scene, world, drawn(), run, pictures=pictures, enough=enough)
     except TwinError as e:
-        return 0, f"not rehearsed: {e}", None
+        return 0, list(doable), f"not rehearsed: {e}", None
     pick = best(outcomes)
-    labels = [_move_label(cand.move) for cand, _ in doable]
+    labels = [_move_label(cand.move, cand.variant) for cand, _ in pairs]
     tried = [{"move": label, **o.to_json(), "made": k == pick} for k, (label, o) in enumerate(zip(labels, outcomes))]
-    return pick, tried, draw_rehearsals(outcomes, labels, pick) if pictures else None
+    return pick, pairs, tried, draw_rehearsals(outcomes, labels, pick) if pictures else None
 
 
-def _move_label(move: Any) -> str:
-    """A move in a few words: its kind, crossings and, for an end pull, which end (``END 2 tail``)."""
+def _variants(
+    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, options: dict[str, Any],
+    limit: int, *, r1: str,
+) -> Iterator[tuple[Any, Any]]:  # fmt: skip
+    """Up to ``limit`` other grasps of the ``doable`` candidates' moves (:func:`robot.choice.grasp_variants`), in
+    the candidates' order, each with its joint plan; those the arm has no path for are left out. Lazy: a
+    variant is planned only when the rehearsal asks for it."""
+    from robot.choice import grasp_variants
+
+    count = 0
+    for cand, _ in doable:
+        for var in grasp_variants(scene, world, cand, **options):
+            if count >= limit:
+                return
+            try:
+                motion = _motion(world, var.move.kind, var.table, diameter, r1=r1, lift=options["lift"])
+            except (UnreachableError, JointLimitError):
+                continue
+            count += 1
+            yield var, motion
+
+
+def _move_label(move: Any, variant: str = "") -> str:
+    """A move in a few words: its kind, crossings and, for an end pull, which end (``END 2 tail``); a grasp
+    variant in brackets (``R1 1 (pull x1.5)``)."""
     text = f"{move.kind.value} {','.join(str(c) for c in move.crossings)}"
     end = getattr(move, "end", None)
-    return text + (f" {end[1]}" if end else "")
+    return text + (f" {end[1]}" if end else "") + (f" ({variant})" if variant else "")
 
 
 def _first_doable(world: Any, options: Sequence[Any], rope_diameter: float, lift: float) -> tuple[Any, Any]:

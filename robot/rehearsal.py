@@ -8,7 +8,9 @@ rope answers a pull is what the diagram cannot say. Each is
 carried out on a twin (:func:`robot.sim.twin.build_twin`: the scene's ropes laid where they were seen, so a
 twin of a misread scene is as wrong as the reading), with the same joint path the arm would follow, from the
 same saved state. A rehearsal is judged by the twin's diagram afterwards (:class:`Outcome`): no simulation
-problem, no rope dragged out of view, then the fewest crossings; ties keep the arm's order. The rope is chaotic
+problem, no rope dragged out of view, then the fewest crossings; ties keep the arm's order. The loop stops at
+the first rehearsal that leaves the crossings its move was planned to leave; when none of the candidates does,
+it goes on with other grasps of the same moves (:data:`REHEARSE_VARIANTS`). The rope is chaotic
 (the same pull from the same state can leave 1 or 2 crossings), so a rehearsal is a sample of what the move
 does, not a promise.
 """
@@ -17,14 +19,14 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from perception.scene import Scene
 from robot.errors import RobotError
 
-__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "Outcome", "rehearse", "best", "draw_rehearsals"]
+__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "REHEARSE_VARIANTS", "Outcome", "rehearse", "best", "draw_rehearsals"]
 
 #: how many candidate moves (the first the arm can do, in its order) the loop rehearses on a twin before it
 #: makes one; 0 or 1: no rehearsal (the first candidate is made)
@@ -34,6 +36,10 @@ REHEARSE = 3
 #: one crossing 10 of 40 moves removed it), while from more crossings most moves make fewer (64%), and each
 #: rehearsal costs some 5-10 s
 REHEARSE_CROSSINGS = 2
+#: when none of those left the twin with the crossings its move was planned to leave, up to this many other grasps
+#: of the same moves (:func:`robot.choice.grasp_variants`: the other construction, a longer pull) are rehearsed
+#: too, until one does; 0: none
+REHEARSE_VARIANTS = 6
 
 
 @dataclass(frozen=True)
@@ -49,6 +55,12 @@ class Outcome:
     code: str | None = None
     wall_s: float = 0.0
     image: Any = field(default=None, compare=False, repr=False)
+
+    def reached(self, crossings: int) -> bool:
+        """Whether the rehearsal ran, kept the ropes in view and left at most ``crossings`` crossings."""
+        return (
+            self.problem is None and not self.left_view and self.crossings is not None and self.crossings <= crossings
+        )
 
     def key(self) -> tuple[bool, bool, float]:
         """Sort key, best first: no problem, in view, fewest crossings."""
@@ -68,16 +80,19 @@ class Outcome:
 def rehearse(
     scene: Scene,
     world: Any,
-    options: Sequence[Any],
+    options: Iterable[Any],
     run: Callable[[Any, Any], None],
     *,
     pictures: bool = False,
+    enough: Callable[[Any, Outcome], bool] | None = None,
 ) -> list[Outcome]:
     """Rehearse each of ``options`` on a twin of ``scene`` (built from ``world``'s ropes), every one from the
     twin's state as built: ``run(twin, option)`` carries it out (and lets the rope
     settle; a RobotError is the rehearsal's problem); with ``pictures`` each outcome holds the camera's image
-    of the twin afterwards. Returns one :class:`Outcome` per option; raises
-    :class:`robot.sim.twin.TwinError` when no faithful twin can be made."""
+    of the twin afterwards. ``enough(option, outcome)``, when given, stops the rehearsals after the first
+    outcome it accepts (``options`` is drawn from only as far as needed, so it may be a generator). Returns
+    one :class:`Outcome` per option rehearsed, in order; raises :class:`robot.sim.twin.TwinError` when no
+    faithful twin can be made."""
     from knotcore.notation import format as format_code
     from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world
     from robot.sim.twin import build_twin
@@ -94,18 +109,21 @@ def rehearse(
                 run(twin, option)
             except RobotError as e:
                 image = _picture(twin) if pictures else None
-                outcomes.append(Outcome(None, problem=_failure_kind(e), wall_s=time.perf_counter() - t0, image=image))
-                continue
-            image = _picture(twin) if pictures else None
-            try:
-                seen = scene_from_world(twin).diagram
-            except PerceptionFailure:
-                outcomes.append(Outcome(None, left_view=True, wall_s=time.perf_counter() - t0, image=image))
-                continue
-            left = _has_out_of_view_end(seen) and not out_before
-            code = format_code(seen, "gauss")
-            wall = time.perf_counter() - t0
-            outcomes.append(Outcome(len(seen), left_view=left, code=code, wall_s=wall, image=image))
+                outcome = Outcome(None, problem=_failure_kind(e), wall_s=time.perf_counter() - t0, image=image)
+            else:
+                image = _picture(twin) if pictures else None
+                try:
+                    seen = scene_from_world(twin).diagram
+                except PerceptionFailure:
+                    outcome = Outcome(None, left_view=True, wall_s=time.perf_counter() - t0, image=image)
+                else:
+                    left = _has_out_of_view_end(seen) and not out_before
+                    code = format_code(seen, "gauss")
+                    wall = time.perf_counter() - t0
+                    outcome = Outcome(len(seen), left_view=left, code=code, wall_s=wall, image=image)
+            outcomes.append(outcome)
+            if enough is not None and enough(option, outcome):
+                break
         return outcomes
     finally:
         twin.close()

@@ -427,3 +427,49 @@ def test_a_spread_takes_the_outermost_free_end_away_from_the_middle_of_its_rope(
         assert math.dist(second.grasp, tips[1 - far]) == pytest.approx(RECOVERY_GRASP_PX[0], abs=3.0)
         w, h = scene.image_size
         assert spread_moves(scene, world, mask=np.zeros((h, w), bool), lift=0.1) == []  # nothing in reach
+
+
+def _kink_scene(dy: float = 60.0) -> Scene:
+    """One rope, left to right at y = ``dy`` + 45, with a round kink loop above its crossing (x = 320) and
+    straight legs 200 px long: room in the view to pull either leg."""
+    t = np.linspace(-np.pi, np.pi, 300)
+    x, y = 20 * t - 45 * np.sin(t), -45 * np.cos(t)
+    left = np.column_stack([np.linspace(x[0] - 200, x[0], 60, endpoint=False), np.full(60, y[0])])
+    right = np.column_stack([np.linspace(x[-1], x[-1] + 200, 60)[1:], np.full(59, y[-1])])
+    pts = np.vstack([left, np.column_stack([x, y]), right])
+    z = np.concatenate([np.full(60, -4.0), t, np.full(59, 4.0)])
+    return Scene.from_polylines([np.column_stack([320 + pts[:, 0], dy + pts[:, 1], z])], widths=[9.0])
+
+
+def test_grasp_variants_are_the_other_construction_and_longer_pulls(monkeypatch):
+    pytest.importorskip("pybullet")
+    from moves.abstract import AbstractMove
+    from robot.grasp import GraspRule
+    from robot.sim.world import World
+
+    opts = {"mask": None, "lift": 0.1, "r1": "tighten"}
+    kink = _kink_scene()
+    r1 = AbstractMove.from_move([m for m in find_moves(kink.diagram, ["R1"]) if not m.inverse][0])
+    two, _ = _end_plan([[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]])  # rope 1's head passes over
+    head = AbstractMove.from_move([m for m in find_moves(two.diagram, ["END"]) if m.end == (0, "head")][0])
+    with World(seed=1) as world:
+        own = choice._candidate(kink, world, r1, 1.0, 0, opts)
+        out = choice.grasp_variants(kink, world, own, **opts)
+        assert [v.variant for v in out] == ["other grasp", "pull x1.5", "other grasp, pull x1.5"]
+        assert all(v.move is r1 and v.plan_cost == own.plan_cost for v in out)
+        other, longer = out[0].gplan, out[1].gplan
+        assert other.rule is GraspRule.R1_TIGHTEN and other.grasp[0] == pytest.approx(640 - own.gplan.grasp[0])
+        assert longer.grasp == own.gplan.grasp and longer.pull_px > 1.4 * own.gplan.pull_px
+        assert out[1].to_json()["variant"] == "pull x1.5" and "variant" not in own.to_json()
+        tip = choice._candidate(two, world, head, 1.0, 0, opts)
+        assert tip.gplan.rule is GraspRule.TIP_CARRY
+        ring = choice.grasp_variants(two, world, tip, **opts)
+        # a tip carry is placed, not pulled: its only variants are the seed's ring pull and that pulled longer
+        assert [(v.variant, v.gplan.rule) for v in ring] == [
+            ("other grasp", GraspRule.SEED_RING),
+            ("other grasp, pull x1.5", GraspRule.SEED_RING),
+        ]
+        monkeypatch.setattr(choice, "VARIANT_MIN_PULL_PX", 1000.0)  # every pull too short: no variant
+        assert choice.grasp_variants(kink, world, own, **opts) == []
+        with pytest.raises(ValueError, match="alternative must be 0 or 1"):
+            choice.grasp_for(kink, r1.to_move(kink.diagram), world, alternative=2, **opts)

@@ -123,9 +123,11 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
         assert choice["end_passes"] in ("over", "under") and choice["end_px"] > 0
     assert report["stop"] == "success" and report["max_steps"] == 12
     tried = choice["rehearsal"]  # at one crossing the candidates were rehearsed on a twin first
-    assert len(tried) >= 2 and sum(t["made"] for t in tried) == 1
+    assert len(tried) >= 1 and sum(t["made"] for t in tried) == 1
     made = next(t for t in tried if t["made"])
     fine = [t for t in tried if t["problem"] is None and not t["left_view"]]
+    cleared = [k for k, t in enumerate(fine) if t["crossings"] == 0]
+    assert cleared in ([], [len(fine) - 1])  # the rehearsals stop at the first that clears the crossing
     assert not fine or made["crossings"] == min(t["crossings"] for t in fine)  # the one that did best
     assert report["steps"][0]["rehearsal"] == "rehearsal-00.png" and (tmp_path / "rehearsal-00.png").exists()
     assert (tmp_path / "summary.gif").exists() and (tmp_path / "step-00.png").exists()

@@ -75,6 +75,24 @@ def test_rehearsals_start_from_the_same_state_and_the_best_is_picked(tangle):
     assert outcomes[1].to_json()["crossings"] == 1
 
 
+def test_rehearsals_stop_at_the_first_outcome_that_is_enough_and_draw_no_further_options(tangle):
+    scene = scene_from_world(tangle)
+    drawn = []
+
+    def options():
+        for name in ("stay", "enough", "never"):
+            drawn.append(name)
+            yield name
+
+    def run(twin, option):
+        twin.settle(0.2)
+
+    outcomes = rehearse(scene, tangle, options(), run, enough=lambda option, o: option == "enough" and o.reached(1))
+    assert drawn == ["stay", "enough"] and len(outcomes) == 2  # "never" was not even planned
+    assert outcomes[1].reached(1) and not outcomes[1].reached(0)
+    assert not Outcome(0, left_view=True).reached(5) and not Outcome(None, problem="slip").reached(5)
+
+
 def test_a_trace_that_turns_back_sharper_than_the_links_is_smoothed_before_it_is_laid():
     from perception.scene import Scene
     from robot.sim.rope import RopeSpec
