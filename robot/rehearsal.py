@@ -139,9 +139,10 @@ def _picture(twin: Any) -> Any:
     return render(twin).rgb[..., :3]
 
 
-def draw_rehearsals(outcomes: Sequence[Outcome], labels: Sequence[str], made: int) -> Any:
-    """The twin's camera image after each rehearsal, side by side at half size, each captioned with its
-    move (``labels``) and what it left; the one ``made`` framed in green. None when no outcome has an image."""
+def draw_rehearsals(outcomes: Sequence[Outcome], labels: Sequence[str], made: int, *, per_row: int = 3) -> Any:
+    """The twin's camera image after each rehearsal at half size, ``per_row`` side by side in rows, each
+    captioned with its move (``labels``) and what it left; the one ``made`` framed in green. None when no
+    outcome has an image."""
     import cv2
     import numpy as np
 
@@ -157,7 +158,13 @@ def draw_rehearsals(outcomes: Sequence[Outcome], labels: Sequence[str], made: in
             cv2.putText(tile, text, (4, 14 + 14 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
         colour = (40, 170, 40) if k == made else (200, 200, 200)
         tiles.append(cv2.copyMakeBorder(tile, 3, 3, 3, 3, cv2.BORDER_CONSTANT, value=colour))
-    return np.concatenate(tiles, axis=1) if tiles else None
+    if not tiles:
+        return None
+    blank = np.full_like(tiles[0], 255)
+    rows = [tiles[k : k + per_row] for k in range(0, len(tiles), per_row)]
+    if len(rows) > 1:
+        rows[-1] = rows[-1] + [blank] * (per_row - len(rows[-1]))
+    return np.concatenate([np.concatenate(row, axis=1) for row in rows], axis=0)
 
 
 def best(outcomes: Sequence[Outcome]) -> int:

@@ -93,6 +93,20 @@ def test_rehearsals_stop_at_the_first_outcome_that_is_enough_and_draw_no_further
     assert not Outcome(0, left_view=True).reached(5) and not Outcome(None, problem="slip").reached(5)
 
 
+def test_the_rehearsal_picture_puts_three_twins_a_row_and_frames_the_one_made():
+    from robot.rehearsal import draw_rehearsals
+
+    image = np.full((320, 640, 3), 200, dtype=np.uint8)
+    four = [Outcome(k, image=image) for k in range(4)]
+    strip = draw_rehearsals(four, ["a", "b", "c", "d"], made=3)
+    tile = (160 + 6, 320 + 6)  # half size, a 3 px frame
+    assert strip.shape == (2 * tile[0], 3 * tile[1], 3)
+    assert tuple(strip[tile[0] + 1, 1]) == (40, 170, 40)  # the fourth, first in the second row, framed green
+    assert tuple(strip[1, 1]) == (200, 200, 200)
+    assert draw_rehearsals(four[:2], ["a", "b"], made=0).shape == (tile[0], 2 * tile[1], 3)
+    assert draw_rehearsals([Outcome(1)], ["a"], made=0) is None  # no image, no picture
+
+
 def test_a_trace_that_turns_back_sharper_than_the_links_is_smoothed_before_it_is_laid():
     from perception.scene import Scene
     from robot.sim.rope import RopeSpec
