@@ -135,7 +135,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 for t in tried
             )
             print(f"  rehearsed on a twin: {said}")
-        if record.move is not None:
+        if record.move is not None and "note" in record.move:  # a recovery carry: not a diagram move
+            print(f"  move   {record.move['kind']}: {record.move['note']}")
+        elif record.move is not None:
             print(
                 f"  move   {record.move['kind']} on crossing(s) {record.move['crossings']} -> {record.predicted or '-'}"
             )

@@ -472,6 +472,14 @@ SETTLE_HOLD = 0.5
 SETTLE_MAX_S = 6.0
 #: ... and on a twin, after a rehearsed carry (:mod:`robot.rehearsal`), for at most this long (s)
 REHEARSAL_SETTLE_S = 4.0
+#: when no move rehearsed on the twin made progress and a candidate's pull was cut below this fraction (the view
+#: border or the arm's reach), the loop also rehearses carrying that rope toward the middle (move kind ``ROOM``)
+#: and makes the carry when it leaves no more crossings, in view (session 20: 23 of 103 moves at 1-2 crossings
+#: were cut below half, and 18 of them made no progress); 0 turns this off. Unrehearsed, such carries added
+#: crossings (:data:`ROOM_KEPT`)
+REHEARSE_ROOM_KEPT = 0.5
+#: ... trying at most this many of those carries (:func:`robot.choice.room_recoveries`' order)
+REHEARSE_ROOMS = 2
 
 
 def _settle(world: Any) -> Any:
@@ -745,6 +753,7 @@ def run_episode(
     """
     import moves
     from robot.choice import (
+        Drag,
         MoveMemory,
         grasp_for,
         ranked_moves,
@@ -929,15 +938,26 @@ def run_episode(
                 pick, tried = 0, None
                 if len(doable) > 1:
                     more = _variants(scene, world, doable, diameter, options, rehearsal.REHEARSE_VARIANTS, r1=r1)
+                    room = _room_carries(scene, world, doable, diameter, mask, lift) if rooms < recoveries else ()
                     pick, doable, tried, strip = _rehearse(
-                        scene, world, doable, diameter, pictures=out_dir is not None, variants=more, r1=r1,
-                        lift=lift, carry_speed=carry_speed,
+                        scene, world, doable, diameter, pictures=out_dir is not None, variants=more, rooms=room,
+                        r1=r1, lift=lift, carry_speed=carry_speed,
                     )  # fmt: skip
                     if isinstance(tried, str):
                         record.note = "; ".join(filter(None, [record.note, tried]))
                     if strip is not None and out_dir is not None:
                         record.rehearsal = f"rehearsal-{index:02d}.png"
                         _save_png(out_dir / record.rehearsal, strip)
+                if isinstance(doable[pick][0], Drag):  # no move made progress in the twin, a room carry did no harm
+                    drag, motion = doable[pick]
+                    predicted = None
+                    rooms += 1
+                    record.choice = {"rehearsal": tried}
+                    note = "make room: no move the twin tried made progress, and each was cut short by the border"
+                    if recover("ROOM", note, drag, motion, record, frame, scene, t0):
+                        break
+                    index += 1
+                    continue
                 chosen, motion = doable[pick]
                 step = chosen.move
                 record.choice = chosen.to_json(scene)
@@ -1032,28 +1052,38 @@ def _rehearse(
     *,
     pictures: bool,
     variants: Iterable[tuple[Any, Any]] = (),
+    rooms: Iterable[tuple[Any, Any]] = (),
     **carry: Any,
 ) -> tuple[int, list[tuple[Any, Any]], list[dict[str, Any]] | str, np.ndarray | None]:
     """Rehearse the (candidate, joint plan) pairs on a twin of ``scene`` (:mod:`robot.rehearsal`), up to the
     first that leaves the twin with the crossings its move was planned to leave, then as far as needed the
-    ``variants`` pairs: the index of the one to make among the pairs rehearsed, those pairs, each one's outcome
-    as JSON (the one made marked) and, with ``pictures``, the twin's images after each side by side; or index 0,
-    ``doable`` and why there was no rehearsal (no faithful twin)."""
+    ``variants`` pairs, then the ``rooms`` pairs (a :class:`robot.choice.Drag` toward the middle and its plan)
+    up to the first that leaves no more crossings than now, in view. The one to make is the best move
+    (:func:`robot.rehearsal.best`) unless no move made progress and a room carry did no harm: then that carry.
+    Returns the index of the one to make among the pairs rehearsed, those pairs, each one's outcome as JSON (the
+    one made marked) and, with ``pictures``, the twin's images after each side by side; or index 0, ``doable``
+    and why there was no rehearsal (no faithful twin)."""
+    from robot.choice import Drag
     from robot.rehearsal import best, draw_rehearsals, rehearse
     from robot.sim.twin import TwinError
 
+    now = len(scene.diagram)
+
     def run(twin: Any, pair: tuple[Any, Any]) -> None:
         cand, motion = pair
-        _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, rehearsal=True, **carry)
+        if isinstance(cand, Drag):
+            _execute(twin, "R2", cand, diameter, motion=motion, rehearsal=True, **carry)
+        else:
+            _execute(twin, cand.move.kind, cand.table, diameter, motion=motion, rehearsal=True, **carry)
         twin.settle(REHEARSAL_SETTLE_S, speed=SETTLE_SPEED, hold=SETTLE_HOLD)
 
     def enough(pair: tuple[Any, Any], outcome: Any) -> bool:
-        return bool(outcome.reached(len(pair[0].move.result)))
+        return bool(outcome.reached(now if isinstance(pair[0], Drag) else len(pair[0].move.result)))
 
     pairs: list[tuple[Any, Any]] = []
 
     def drawn() -> Iterator[tuple[Any, Any]]:  # the pairs, noted as rehearse() takes them
-        for pair in itertools.chain(doable, variants):
+        for pair in itertools.chain(doable, variants, rooms):
             pairs.append(pair)
             yield pair
 
@@ -1061,8 +1091,14 @@ def _rehearse(
         outcomes = rehearse(scene, world, drawn(), run, pictures=pictures, enough=enough)
     except TwinError as e:
         return 0, list(doable), f"not rehearsed: {e}", None
-    pick = best(outcomes)
-    labels = [_move_label(cand.move, cand.variant) for cand, _ in pairs]
+    moved = [k for k, (cand, _) in enumerate(pairs) if not isinstance(cand, Drag)]
+    pick = moved[best([outcomes[k] for k in moved])]
+    harmless = [k for k, (cand, _) in enumerate(pairs) if isinstance(cand, Drag) and outcomes[k].reached(now)]
+    if harmless and not outcomes[pick].reached(now - 1):
+        pick = harmless[0]
+    labels = [
+        "ROOM" if isinstance(cand, Drag) else _move_label(cand.move, cand.variant) for cand, _ in pairs
+    ]  # fmt: skip
     tried = [{"move": label, **o.to_json(), "made": k == pick} for k, (label, o) in enumerate(zip(labels, outcomes))]
     return pick, pairs, tried, draw_rehearsals(outcomes, labels, pick) if pictures else None
 
@@ -1087,6 +1123,31 @@ def _variants(
                 continue
             count += 1
             yield var, motion
+
+
+def _room_carries(
+    scene: Scene, world: Any, doable: Sequence[tuple[Any, Any]], diameter: float, mask: Any, lift: float
+) -> Iterator[tuple[Any, Any]]:
+    """For the first of the ``doable`` candidates whose pull the view or the arm's reach cut below
+    :data:`REHEARSE_ROOM_KEPT`: the carries that take its rope toward the middle
+    (:func:`robot.choice.room_recoveries`), at most :data:`REHEARSE_ROOMS`, each with its joint plan; lazy, as
+    :func:`_variants`. None when no candidate was cut so, or there is no reach mask."""
+    from robot.choice import room_recoveries
+
+    cut = [cand for cand, _ in doable if cand.gplan is not None and cand.kept < REHEARSE_ROOM_KEPT]
+    if not cut or mask is None or REHEARSE_ROOMS <= 0:
+        return
+    drags = room_recoveries(scene, world, mask=mask, lift=lift, strand=cut[0].gplan.strand, near=cut[0].gplan.grasp)
+    count = 0
+    for drag in drags:
+        try:
+            motion = _motion(world, "R2", drag, diameter, lift=lift)
+        except (UnreachableError, JointLimitError):
+            continue
+        yield drag, motion
+        count += 1
+        if count >= REHEARSE_ROOMS:
+            return
 
 
 def _move_label(move: Any, variant: str = "") -> str:

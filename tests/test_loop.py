@@ -501,3 +501,60 @@ def test_a_perceiver_in_doubt_at_no_crossing_spreads_the_rope_and_looks_again(mo
         assert step.move["kind"] == "SPREAD" and step.grasp["rule"] == "spread"
         assert "at no rope end" in step.move["note"]
         assert np.linalg.norm(after[:, :2] - before[:, :2], axis=1).max() > 0.03  # an end was carried away
+
+
+def _fake_rehearse(outcomes_by_name, drawn):
+    """A stand-in for robot.rehearsal.rehearse: each option's outcome by its name, the options drawn noted."""
+
+    def rehearse(scene, world, options, run, *, pictures=False, enough=None):
+        out = []
+        for option in options:
+            drawn.append(option[1])
+            out.append(outcomes_by_name[option[1]])
+            if enough is not None and enough(option, out[-1]):
+                break
+        return out
+
+    return rehearse
+
+
+@pytest.mark.parametrize(
+    "move_leaves, expected, drawn_names",
+    [
+        (0, "move", ["move"]),  # the move cleared the crossing in the twin: nothing else is rehearsed
+        (1, "room", ["move", "variant", "room"]),  # no move made progress, the carry did no harm: the carry
+        (2, "room", ["move", "variant", "room"]),
+    ],
+)
+def test_a_room_carry_is_made_only_when_no_rehearsed_move_made_progress(monkeypatch, move_leaves, expected,
+                                                                       drawn_names):  # fmt: skip
+    from types import SimpleNamespace
+
+    from knotcore.primitives import MoveKind
+    from robot import rehearsal
+    from robot.choice import Drag
+    from robot.loop import _rehearse
+    from robot.rehearsal import Outcome
+
+    scene = SimpleNamespace(diagram=parse("O1+ U1+"))
+    move = SimpleNamespace(kind=MoveKind.R1, crossings=[1], end=None, result=parse("-"))
+    cand = SimpleNamespace(move=move, variant="")
+    var = SimpleNamespace(move=move, variant="pull x1.5")
+    drag = Drag(0, (60.0, 60.0), (150.0, 120.0), (0.5, 0.2), (0.55, 0.15), 0.0, rule="room-recovery")
+    outcomes = {"move": Outcome(move_leaves), "variant": Outcome(move_leaves + 1), "room": Outcome(1)}
+    drawn = []
+    monkeypatch.setattr(rehearsal, "rehearse", _fake_rehearse(outcomes, drawn))
+    pick, pairs, tried, _ = _rehearse(
+        scene, None, [(cand, "move")], 0.012, pictures=False, variants=iter([(var, "variant")]),
+        rooms=iter([(drag, "room")]),
+    )  # fmt: skip
+    assert drawn == drawn_names and pairs[pick][1] == expected
+    assert [t["move"] for t in tried] == ["R1 1", "R1 1 (pull x1.5)", "ROOM"][: len(drawn_names)]
+    assert sum(t["made"] for t in tried) == 1
+    outcomes["room"] = Outcome(2)  # a carry that added a crossing is not made: the least bad move is
+    drawn.clear()
+    pick, pairs, _, _ = _rehearse(
+        scene, None, [(cand, "move")], 0.012, pictures=False, variants=iter([(var, "variant")]),
+        rooms=iter([(drag, "room")]),
+    )  # fmt: skip
+    assert pairs[pick][1] == "move"  # of the moves, the one that left fewest crossings
