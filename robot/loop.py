@@ -316,7 +316,8 @@ class VisionPerceiver:
 @dataclass
 class StepRecord:
     """What one step saw, chose and did; ``choice`` is why the move ranked first for the arm
-    (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken). For a perceiver other
+    (:meth:`robot.choice.Candidate.to_json`; None where the plan's own move was taken; for a ``ROOM`` carry
+    chosen by rehearsal only its ``rehearsal`` list). For a perceiver other
     than the oracle, ``truth`` is the diagram the camera would see if it read the ropes' links (the oracle's,
     :func:`scene_from_world`) and ``seen_right`` whether ``observed`` is that diagram (:func:`same_diagram`):
     a perception error, whether or not the predicted/observed check caught it. ``rehearsal`` names the
