@@ -278,7 +278,7 @@ def grasp_for(
     ``r1="tighten"`` an R1 is pulled tight by a leg (:func:`robot.grasp.plan_r1_tighten`; flipped when neither
     leg is long enough; a loop longer than ``robot.grasp.TIGHTEN_MAX_LOOP_PX`` raises GraspError, so that the
     loop prefers another move, and its last resort flips it).
-    ``alternative`` 1 asks for the other construction where a move has two (:func:`grasp_alternatives`): the
+    ``alternative`` 1 asks for the other construction where a move has two (:func:`grasp_variants`): the
     other leg of a tightened R1, the seed's ring pull instead of a tip carry; ``pull`` scales the pull (grasp to
     target) before the view and reach limits (not a flip's or a tip carry's, which are placed, not pulled).
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or

@@ -954,7 +954,7 @@ def run_episode(
                     predicted = None
                     rooms += 1
                     record.choice = {"rehearsal": tried}
-                    note = "make room: no move the twin tried made progress, and each was cut short by the border"
+                    note = "make room: no move tried on the twin made progress, and the view or reach cut a pull short"
                     if recover("ROOM", note, drag, motion, record, frame, scene, t0):
                         break
                     index += 1
