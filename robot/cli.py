@@ -50,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--rehearse",
         type=int,
         default=None,
-        help="candidate moves tried on a twin of the scene before a move at <= 2 crossings (default 3; 0: none)",
+        help="candidate moves tried on a twin of the scene before a move at <= 2 crossings, up to the first "
+        "that does as planned (default 3; 0: none)",
     )
     p.add_argument("--out", default="out/untangle", help="run folder (pictures, summary.gif, report.json)")
     p.add_argument("--json", action="store_true", help="print the report as JSON instead of the step lines")

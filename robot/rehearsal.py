@@ -10,7 +10,9 @@ twin of a misread scene is as wrong as the reading), with the same joint path th
 same saved state. A rehearsal is judged by the twin's diagram afterwards (:class:`Outcome`): no simulation
 problem, no rope dragged out of view, then the fewest crossings; ties keep the arm's order. The loop stops at
 the first rehearsal that leaves the crossings its move was planned to leave; when none of the candidates does,
-it goes on with other grasps of the same moves (:data:`REHEARSE_VARIANTS`). The rope is chaotic
+it goes on with other grasps of the same moves (:data:`REHEARSE_VARIANTS`) and, where a pull was cut short by
+the view or the arm's reach, with carries of the rope toward the middle (:data:`robot.loop.REHEARSE_ROOM_KEPT`).
+The rope is chaotic
 (the same pull from the same state can leave 1 or 2 crossings), so a rehearsal is a sample of what the move
 does, not a promise.
 """
