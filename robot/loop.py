@@ -1113,17 +1113,8 @@ def _variants(
     variant is planned only when the rehearsal asks for it."""
     from robot.choice import grasp_variants
 
-    count = 0
-    for cand, _ in doable:
-        for var in grasp_variants(scene, world, cand, **options):
-            if count >= limit:
-                return
-            try:
-                motion = _motion(world, var.move.kind, var.table, diameter, r1=r1, lift=options["lift"])
-            except (UnreachableError, JointLimitError):
-                continue
-            count += 1
-            yield var, motion
+    variants = (var for cand, _ in doable for var in grasp_variants(scene, world, cand, **options))
+    yield from itertools.islice(_planned(world, variants, diameter, lift=options["lift"], r1=r1), limit)
 
 
 def _room_carries(
@@ -1139,16 +1130,24 @@ def _room_carries(
     if not cut or mask is None or REHEARSE_ROOMS <= 0:
         return
     drags = room_recoveries(scene, world, mask=mask, lift=lift, strand=cut[0].gplan.strand, near=cut[0].gplan.grasp)
-    count = 0
-    for drag in drags:
+    yield from itertools.islice(_planned(world, drags, diameter, lift=lift), REHEARSE_ROOMS)
+
+
+def _planned(
+    world: Any, items: Iterable[Any], diameter: float, *, lift: float, r1: str = "flip"
+) -> Iterator[tuple[Any, Any]]:
+    """Each of ``items`` (a :class:`robot.choice.Candidate` with its grasp, or a recovery
+    :class:`robot.choice.Drag`) that the arm has a joint path for, with that path (:func:`_motion`); lazy, and
+    those it has none for left out (the reach mask is only a good guess of it)."""
+    from robot.choice import Drag
+
+    for item in items:
+        kind, table = ("R2", item) if isinstance(item, Drag) else (item.move.kind, item.table)
         try:
-            motion = _motion(world, "R2", drag, diameter, lift=lift)
+            motion = _motion(world, kind, table, diameter, r1=r1, lift=lift)
         except (UnreachableError, JointLimitError):
             continue
-        yield drag, motion
-        count += 1
-        if count >= REHEARSE_ROOMS:
-            return
+        yield item, motion
 
 
 def _move_label(move: Any, variant: str = "") -> str:
@@ -1161,13 +1160,8 @@ def _move_label(move: Any, variant: str = "") -> str:
 
 def _first_doable(world: Any, options: Sequence[Any], rope_diameter: float, lift: float) -> tuple[Any, Any]:
     """The first recovery carry in ``options`` the arm has a joint path for, with that path (see
-    :func:`_motion`); (None, None) when it has none (the reach mask is only a good guess of it)."""
-    for option in options:
-        try:
-            return option, _motion(world, "R2", option, rope_diameter, lift=lift)
-        except (UnreachableError, JointLimitError):
-            continue
-    return None, None
+    :func:`_planned`); (None, None) when it has none."""
+    return next(_planned(world, options, rope_diameter, lift=lift), (None, None))
 
 
 def _has_out_of_view_end(d: Diagram) -> bool:
