@@ -28,7 +28,10 @@ followed through the image (docs/tracing.md has the details and the limits):
 
 An end that was never joined is kept as a free end, with a warning, and the rope's two end points are listed in
 the result's ``details["dangling"]`` (rope may go on unseen there: a robot looks again before it trusts the
-diagram); a map with no rope gives
+diagram). So are, in ``details["unexplained"]`` and ``details["untraced"]``, the centres of what the traced ropes
+draw but their diagram cannot hold (:mod:`perception.consistency`): a region of the table they enclose beyond
+those the diagram bounds (a crossing traced as two passages that touch and turn back), rope left untraced
+(the curls of a knot pulled tight). A map with no rope gives
 ``scene=None`` and a warning (an empty table). A caller that knows how many ropes are in view says so
 (``ropes``): a trace that finds another number is redone with :data:`RETRACE_SETTINGS`.
 """
@@ -43,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from knotcore.errors import KnotcoreError
+from perception.consistency import MIN_REGION, MIN_UNTRACED, unexplained_regions, untraced_rope
 from perception.decoder import DecodeResult
 from perception.encoding import canonical_order
 from perception.errors import PerceptionError
@@ -169,7 +173,10 @@ class TraceDecoder:
     weakly to start a trace from being joined to other rope: a loose end is not joined when the end map
     within 6 px of it exceeds ``cap_end`` and the rope mask ends there (the circle of ``cap_stop`` rope
     widths round it crosses the mask once: rope that passes, or a crossing, crosses it more often); without
-    this, two ropes whose ends the end map missed are joined into one (0: never).
+    this, two ropes whose ends the end map missed are joined into one (0: never). ``min_region`` and
+    ``min_untraced`` (squared rope widths) are the least regions of the table enclosed beyond what the diagram
+    bounds, and of rope left untraced, that the result reports (:mod:`perception.consistency`;
+    ``details["unexplained"]`` and ``details["untraced"]``, with a warning each; 0: not checked).
     """
 
     threshold: float = 0.5
@@ -199,6 +206,8 @@ class TraceDecoder:
     thin_length: float = 8.0
     cap_end: float = 0.5
     cap_stop: float = 1.5
+    min_region: float = MIN_REGION
+    min_untraced: float = MIN_UNTRACED
 
     def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
         """Decode one image's maps. ``ropes``, when the caller knows it (a robot knows what lies on its table),
@@ -373,6 +382,15 @@ class TraceDecoder:
         scene = _centred(scene, field)
         for label in unsure:
             warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
+        regions = unexplained_regions(scene, min_area=self.min_region) if self.min_region > 0 else []
+        loose = untraced_rope(scene, mask, min_area=self.min_untraced) if self.min_untraced > 0 else []
+        for r in regions:
+            warnings.append(f"the traced rope encloses the table at {_fmt(r.centre)}, a region its diagram does not "
+                            "bound: two passages meet there without a crossing")  # fmt: skip
+        for r in loose:
+            warnings.append(f"rope at {_fmt(r.centre)} ({r.area} px) lies on no traced rope")
+        details["unexplained"] = tuple(r.centre for r in regions)
+        details["untraced"] = tuple(r.centre for r in loose)
         return DecodeResult(scene, tuple(warnings), details=details)
 
     # ------------------------------------------------------------------ tracing

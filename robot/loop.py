@@ -296,6 +296,9 @@ class VisionPerceiver:
                   for a, b in details.get("dangling", ())]  # fmt: skip
         if "retrace" in details:
             doubts.append("the first trace found another number of ropes than lie on the table")
+        doubts += [f"the traced rope encloses the table at ({x:.0f}, {y:.0f}) where its diagram bounds no region"
+                   for x, y in details.get("unexplained", ())]  # fmt: skip
+        doubts += [f"rope at ({x:.0f}, {y:.0f}) lies on no traced rope" for x, y in details.get("untraced", ())]
         held = len(getattr(world, "ropes", None) or ())
         if result.scene is not None and held and len(result.scene.ropes) != held:
             doubts.append(f"traced {len(result.scene.ropes)} rope(s) where {held} lie on the table")
@@ -308,8 +311,9 @@ class VisionPerceiver:
         """Why the last scene may miss rope, and so crossings (a perceiver without this method is sure): each
         traced rope that stops where the camera sees neither a rope end nor the border (the tracing
         pipeline's ``details["dangling"]``), a first trace that found another number of ropes than the world
-        holds (``details["retrace"]``), or a scene with another number. The loop looks again after a spread
-        before it trusts 0 crossings."""
+        holds (``details["retrace"]``), a scene with another number, and what the traced ropes draw but their
+        diagram cannot hold (``details["unexplained"]``, ``details["untraced"]``: :mod:`perception.consistency`).
+        The loop looks again after a spread before it trusts 0 crossings."""
         return self._doubts
 
 

@@ -182,7 +182,7 @@ def test_vision_perceiver_tells_the_pipeline_how_many_ropes_lie_on_the_table():
         VisionPerceiver(Counting(), count_ropes=False)(World(), Frame())
 
 
-def test_vision_perceiver_doubts_a_trace_that_stops_at_no_rope_end_or_finds_too_many_ropes():
+def test_vision_perceiver_doubts_a_trace_that_stops_at_no_rope_end_finds_too_many_ropes_or_draws_too_much():
     from perception.decoder import DecodeResult
     from perception.scene import Scene
     from robot.loop import VisionPerceiver
@@ -208,6 +208,12 @@ def test_vision_perceiver_doubts_a_trace_that_stops_at_no_rope_end_or_finds_too_
         "the rope traced from (100, 160) stops at (300, 161), at no rope end",
         "the first trace found another number of ropes than lie on the table",
         "traced 2 rope(s) where 1 lie on the table",
+    )
+    odd = seeing(unexplained=((300.4, 183.0),), untraced=((120.0, 90.0),))
+    odd(type("Two", (), {"ropes": [object(), object()]})(), Frame())
+    assert odd.doubts() == (
+        "the traced rope encloses the table at (300, 183) where its diagram bounds no region",
+        "rope at (120, 90) lies on no traced rope",
     )
 
 

@@ -104,6 +104,7 @@ def test_loop_is_traced_exactly():
     r = TraceDecoder()(_maps(p))
     assert _same(r, p.scene) and not r.warnings, (r.scene and r.scene.code, r.warnings)
     assert r.scene.code == "U1- O1-" and r.scene.source == "tracer"
+    assert r.details["unexplained"] == () and r.details["untraced"] == ()  # it holds what it draws
     st = r.scene.diagram.strands[0]
     assert (st.head, st.tail) == (End.FREE, End.FREE)
     rope = r.scene.ropes[0]
@@ -111,6 +112,35 @@ def test_loop_is_traced_exactly():
     assert abs(rope.length - p.scene.ropes[0].length) < 0.05 * p.scene.ropes[0].length
     truth, got = p.scene.crossings[1], r.scene.crossings[1]
     assert np.hypot(truth.centre[0] - got.centre[0], truth.centre[1] - got.centre[1]) < 4.0
+
+
+def test_rope_that_encloses_what_no_crossing_bounds_is_reported():
+    """A rope that curls round and rests its end against itself encloses table that its diagram (0 crossings)
+    bounds not: the reading is in doubt, as one of a crossing traced as two passages that touch would be."""
+    lead = np.column_stack([np.linspace(560, 380, 100), np.linspace(60, 200, 100)])
+    a = np.radians(np.linspace(0, 350, 300))
+    curl = np.column_stack([320 + 60 * np.cos(a), 200 + 60 * np.sin(a)])
+    r = TraceDecoder()(_maps(paint([np.column_stack([np.vstack([lead, curl[1:]]), np.zeros(399)])])))
+    assert r.scene is not None and len(r.scene.diagram) == 0
+    assert len(r.details["unexplained"]) == 1
+    x, y = r.details["unexplained"][0]
+    assert np.hypot(x - 320, y - 200) < 10  # the curl's inside
+    assert any("encloses the table" in w for w in r.warnings)
+
+
+def test_untraced_rope_is_reported():
+    p = paint([loop_rope()])
+    maps = _maps(p)
+    rope = maps.rope.copy()
+    cv2.circle(rope, (138, 104), 16, 1.0, -1)  # a blob of rope beside it (at (138, 84)) that no trace runs along
+    r = TraceDecoder()(RopeMaps(rope, maps.direction, maps.overlap, maps.ends))
+    assert len(r.details["untraced"]) == 1
+    x, y = r.details["untraced"][0]
+    assert np.hypot(x - 138, y - 108) < 8  # its part beyond the traced rope's reach
+    assert any("lies on no traced rope" in w for w in r.warnings)
+    far = maps.rope.copy()
+    cv2.circle(far, (400, 40), 14, 1.0, -1)  # rope apart from the traced rope (a speck dropped) is not counted
+    assert TraceDecoder()(RopeMaps(far, maps.direction, maps.overlap, maps.ends)).details["untraced"] == ()
 
 
 def test_two_ropes_out_of_view():
