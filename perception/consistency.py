@@ -69,7 +69,7 @@ def enclosed_regions(scene: Scene, *, min_area: float = MIN_REGION) -> list[Regi
     canvas = _drawn(scene)
     h, w = canvas.shape
     regions = _patches(1 - canvas, min_area * _width(scene) ** 2)
-    return [r for r, ((x, y, dx, dy), _) in regions if x > 0 and y > 0 and x + dx < w and y + dy < h]
+    return [r for r, (x, y, dx, dy) in regions if x > 0 and y > 0 and x + dx < w and y + dy < h]
 
 
 def unexplained_regions(scene: Scene, *, min_area: float = MIN_REGION) -> list[Region]:
@@ -85,15 +85,17 @@ def untraced_rope(scene: Scene, rope: np.ndarray, *, min_area: float = MIN_UNTRA
     rope widths (the median width), largest first."""
     import cv2
 
-    canvas = _drawn(scene)
-    if np.shape(rope) != canvas.shape:
-        raise ValueError(f"the rope mask must be the scene's image size {canvas.shape}, got {np.shape(rope)}")
     width = _width(scene)
-    reach = 2 * round(grow * width) + 1
-    covered = cv2.dilate(canvas, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (reach, reach)))
+    covered = _drawn(scene, 2 * grow * width)
+    if np.shape(rope) != covered.shape:
+        raise ValueError(f"the rope mask must be the scene's image size {covered.shape}, got {np.shape(rope)}")
     left = ((np.asarray(rope) > 0) & (covered == 0)).astype(np.uint8)
     edge = cv2.dilate(covered, np.ones((3, 3), np.uint8)) > covered  # the pixels just outside the covered rope
-    return [r for r, (_, label) in _patches(left, min_area * width**2, labels=True) if np.any(edge[label])]
+    n, label, stats, centres = cv2.connectedComponentsWithStats(left, connectivity=4)
+    touching = set(np.unique(label[edge & (left > 0)]).tolist())
+    out = [Region(int(stats[k, cv2.CC_STAT_AREA]), (float(centres[k][0]), float(centres[k][1])))
+           for k in range(1, n) if k in touching and stats[k, cv2.CC_STAT_AREA] >= min_area * width**2]  # fmt: skip
+    return sorted(out, key=lambda r: -r.area)
 
 
 def _width(scene: Scene) -> float:
@@ -101,30 +103,26 @@ def _width(scene: Scene) -> float:
     return float(np.median([rope.width for rope in scene.ropes])) if scene.ropes else 0.0
 
 
-def _drawn(scene: Scene) -> np.ndarray:
-    """The scene's ropes drawn at their widths: (H, W) uint8, 1 on rope."""
+def _drawn(scene: Scene, wider: float = 0.0) -> np.ndarray:
+    """The scene's ropes drawn at their widths (plus ``wider`` px): (H, W) uint8, 1 on rope."""
     import cv2
 
     w, h = scene.image_size
     canvas = np.zeros((h, w), np.uint8)
     for rope in scene.ropes:
         pts = np.round(np.asarray(rope.polyline, float)[:, :2] * 8).astype(np.int32).reshape(-1, 1, 2)
-        cv2.polylines(canvas, [pts], False, 1, max(1, round(rope.width)), cv2.LINE_8, 3)
+        cv2.polylines(canvas, [pts], False, 1, max(1, round(rope.width + wider)), cv2.LINE_8, 3)
     return canvas
 
 
-def _patches(
-    mask: np.ndarray, min_area: float, *, labels: bool = False
-) -> list[tuple[Region, tuple[tuple[int, int, int, int], np.ndarray | None]]]:
-    """The 4-connected patches of a 0/1 mask of at least ``min_area`` px, largest first, each with its box
-    and, with ``labels``, its own (H, W) bool mask."""
+def _patches(mask: np.ndarray, min_area: float) -> list[tuple[Region, tuple[int, int, int, int]]]:
+    """The 4-connected patches of a 0/1 mask of at least ``min_area`` px, largest first, each with its box."""
     import cv2
 
-    n, label, stats, centres = cv2.connectedComponentsWithStats(mask, connectivity=4)
+    n, _, stats, centres = cv2.connectedComponentsWithStats(mask, connectivity=4)
     out = []
     for k in range(1, n):
         x, y, dx, dy, area = (int(v) for v in stats[k])
         if area >= min_area:
-            own = label == k if labels else None
-            out.append((Region(area, (float(centres[k][0]), float(centres[k][1]))), ((x, y, dx, dy), own)))
+            out.append((Region(area, (float(centres[k][0]), float(centres[k][1]))), (x, y, dx, dy)))
     return sorted(out, key=lambda item: -item[0].area)

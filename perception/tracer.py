@@ -173,7 +173,10 @@ class TraceDecoder:
     weakly to start a trace from being joined to other rope: a loose end is not joined when the end map
     within 6 px of it exceeds ``cap_end`` and the rope mask ends there (the circle of ``cap_stop`` rope
     widths round it crosses the mask once: rope that passes, or a crossing, crosses it more often); without
-    this, two ropes whose ends the end map missed are joined into one (0: never). ``min_region`` and
+    this, two ropes whose ends the end map missed are joined into one (0: never). ``min_loop`` (rope widths)
+    is the shortest loop kept: a rope ``w`` wide cannot go round a loop shorter than ``π w`` without lying on
+    itself, and a trace that wavers where it passes a sharp crossing makes such loops (:func:`_without_kinks`;
+    0: all kept). ``min_region`` and
     ``min_untraced`` (squared rope widths) are the least regions of the table enclosed beyond what the diagram
     bounds, and of rope left untraced, that the result reports (:mod:`perception.consistency`;
     ``details["unexplained"]`` and ``details["untraced"]``, with a warning each; 0: not checked).
@@ -206,6 +209,7 @@ class TraceDecoder:
     thin_length: float = 8.0
     cap_end: float = 0.5
     cap_stop: float = 1.5
+    min_loop: float = math.pi
     min_region: float = MIN_REGION
     min_untraced: float = MIN_UNTRACED
 
@@ -369,6 +373,10 @@ class TraceDecoder:
             q[:, 2] += rng.uniform(-1e-3, 1e-3, size=len(q))
         try:
             scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+            cut = _without_kinks(polylines, scene, self.min_loop) if self.min_loop > 0 else None
+            if cut is not None:  # loops shorter than a rope can make: the trace wavered at a sharp crossing
+                polylines = cut
+                scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
             # second pass: each crossing decided by the direction map over the whole spot where the two
             # passages overlap (steadier than the heights at the few vertices nearest the crossing)
             votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
@@ -769,6 +777,34 @@ def _vote(f: _Field, direction: np.ndarray, c, scene: Scene) -> float:
         return 0.0
     mean = direction[y0:y1, x0:x1][disc].mean(axis=0)
     return float(mean @ doubled_angle(np.array(c.over.tangent)) - mean @ doubled_angle(np.array(c.under.tangent)))
+
+
+def _without_kinks(polylines: list[np.ndarray], scene: Scene, min_loop: float) -> list[np.ndarray] | None:
+    """The polylines with each loop shorter than ``min_loop`` rope widths cut out (a crossing of a rope with
+    itself whose two passages lie that close along it, no other passage between them: the trace goes on
+    straight where it crossed), or None when there is none."""
+    from perception.scene import arc_lengths
+
+    passages: dict[int, list[float]] = {}
+    for c in scene.crossings.values():
+        for q in (c.over, c.under):
+            passages.setdefault(q.strand, []).append(q.arc_length)
+    cuts: dict[int, list[tuple[float, float]]] = {}
+    for c in scene.crossings.values():
+        k = c.over.strand
+        a, b = sorted((c.over.arc_length, c.under.arc_length))
+        if c.under.strand == k and b - a < min_loop * scene.ropes[k].width and not any(a < t < b for t in passages[k]):
+            cuts.setdefault(k, []).append((a, b))
+    if not cuts:
+        return None
+    out = []
+    for k, p in enumerate(polylines):
+        along = arc_lengths(p)
+        keep = np.ones(len(p), bool)
+        for a, b in cuts.get(k, ()):
+            keep &= ~((along > a) & (along < b))
+        out.append(p[keep])
+    return out
 
 
 def _set_heights(polylines: list[np.ndarray], scene: Scene, votes: dict[int, float]) -> list[np.ndarray]:

@@ -14,7 +14,7 @@ from perception.oracle import OracleRopeMaps
 from perception.rope_maps import RopeMaps, direction_map, doubled_angle, overlap_map
 from perception.scene import Scene
 from perception.trace_pipeline import TracePipeline
-from perception.tracer import RETRACE_SETTINGS, TraceDecoder, _Field, _Piece, find_starts
+from perception.tracer import RETRACE_SETTINGS, TraceDecoder, _Field, _Piece, _without_kinks, find_starts
 
 
 def _maps(p) -> RopeMaps:
@@ -126,6 +126,32 @@ def test_rope_that_encloses_what_no_crossing_bounds_is_reported():
     x, y = r.details["unexplained"][0]
     assert np.hypot(x - 320, y - 200) < 10  # the curl's inside
     assert any("encloses the table" in w for w in r.warnings)
+
+
+def _curl(radius: float) -> np.ndarray:
+    """A straight rope along y = 160 that goes once round a circle of ``radius`` px on the way (its
+    centreline crosses itself where the circle leaves the line)."""
+    a = np.linspace(0.0, 2 * np.pi, 60)
+    ring = np.column_stack([300 + radius * np.sin(a) + a * 1.5, 160 - radius + radius * np.cos(a)])
+    line = np.vstack([np.column_stack([np.linspace(100, 298, 60), np.full(60, 160.0)]), ring,
+                      np.column_stack([np.linspace(312, 500, 60), np.full(60, 160.0)])])  # fmt: skip
+    return np.column_stack([line, np.linspace(0.0, 1.0, len(line))])
+
+
+@pytest.mark.parametrize("radius, cut", [(3.0, True), (8.0, False)])
+def test_loops_shorter_than_a_rope_can_make_are_cut_out(radius, cut):
+    """A loop of 2 pi 3 px on a rope 10 px wide (under pi widths) is a waver of the trace, not rope: cut out;
+    one of 2 pi 8 px is kept."""
+    line = _curl(radius)
+    scene = Scene.from_polylines([line], widths=[10.0])
+    assert len(scene.diagram) == 1
+    got = _without_kinks([line], scene, np.pi)
+    if not cut:
+        assert got is None
+        return
+    assert len(Scene.from_polylines(got, widths=[10.0]).diagram) == 0
+    assert got[0][0].tolist() == line[0].tolist() and got[0][-1].tolist() == line[-1].tolist()
+    assert 20 < len(line) - len(got[0]) < 60  # the loop's vertices, between its two passages
 
 
 def test_untraced_rope_is_reported():
