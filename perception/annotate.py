@@ -23,6 +23,7 @@ _FONT_SCALE = 0.45
 _BOX = (255, 255, 0)  # RGB yellow
 _TEXT = (255, 255, 255)
 _ROPE = [(255, 255, 255), (255, 140, 0)]
+_DOUBT = (255, 60, 200)  # RGB magenta: what the traced ropes draw but their diagram cannot hold
 
 
 def _text(img: np.ndarray, text: str, org: tuple[int, int], colour=_TEXT, scale: float = _FONT_SCALE) -> int:
@@ -61,7 +62,9 @@ def annotate(
     gradient: np.ndarray | None = None,
     warnings: Sequence[str] = (),
 ) -> np.ndarray:
-    """The annotated picture (H', 2 W, 3) uint8 RGB of an image and what was recognised in it."""
+    """The annotated picture (H', 2 W, 3) uint8 RGB of an image and what was recognised in it; a magenta ring
+    marks each place where a tracing reading draws what its diagram cannot hold (``details["unexplained"]``,
+    ``details["untraced"]``: :mod:`perception.consistency`)."""
     import cv2
 
     if isinstance(result, Scene):
@@ -81,6 +84,15 @@ def annotate(
     grad = np.zeros_like(img) if gradient is None else np.ascontiguousarray(gradient, dtype=np.uint8).copy()
     if grad.shape != img.shape:
         grad = cv2.resize(grad, (w, h), interpolation=cv2.INTER_NEAREST)
+    doubts = [] if isinstance(result, Scene) else [
+        (tuple(int(round(v)) for v in centre), mark)
+        for key, mark in (("unexplained", "enclosed"), ("untraced", "untraced"))
+        for centre in (result.details or {}).get(key, ())
+    ]  # fmt: skip
+    for panel in (img, grad):  # perception.consistency: a ring where the reading is in doubt
+        for (x, y), mark in doubts:
+            cv2.circle(panel, (x, y), 12, _DOUBT, 2, cv2.LINE_AA)
+            cv2.putText(panel, mark, (x + 14, y + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.4, _DOUBT, 1, cv2.LINE_AA)
     if scene is None:
         _text(img, "no diagram", (6, 6), (255, 80, 80))
     else:

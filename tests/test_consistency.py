@@ -60,3 +60,17 @@ def test_small_regions_and_regions_at_the_border_are_not_counted():
     # a rope that runs out of view at the top and comes back: what it holds touches the border
     u = np.array([[100.0, -10.0, 0.0], [100.0, 150.0, 0.0], [200.0, 150.0, 0.0], [200.0, -10.0, 0.0]])
     assert enclosed_regions(Scene.from_polylines([u], widths=[10.0])) == []
+
+
+def test_the_annotated_picture_rings_the_doubts():
+    from perception.annotate import annotate
+    from perception.decoder import DecodeResult
+
+    line = np.array([[100.0, 200.0, 0.0], [500.0, 200.0, 0.0]])
+    scene = Scene.from_polylines([line], widths=[10.0])
+    image = np.full((320, 640, 3), 90, np.uint8)
+    plain = annotate(image, DecodeResult(scene, ()))
+    ringed = annotate(image, DecodeResult(scene, (), details={"unexplained": ((300.0, 100.0),), "untraced": ()}))
+    assert plain.shape == ringed.shape
+    for x0 in (0, 644):  # both panels, the ring 12 px round the centre
+        assert tuple(ringed[100, x0 + 312]) == (255, 60, 200) and tuple(plain[100, x0 + 312]) != (255, 60, 200)
