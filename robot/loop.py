@@ -878,6 +878,8 @@ def run_episode(
                         break
                     index += 1
                     continue
+            if doubts:  # trusted all the same: say so, so that a run's report shows how often
+                record.note = f"0 crossings trusted after {spreads} spread(s), in doubt: " + "; ".join(doubts)
             if left:  # a camera that sees no crossing may be wrong: the simulation says they still cross
                 episode.reason = (f"perception saw no crossing, but the ropes still cross {left} time(s) "
                                   "(the simulation's ground truth)")  # fmt: skip

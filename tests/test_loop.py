@@ -507,6 +507,8 @@ def test_a_perceiver_in_doubt_at_no_crossing_spreads_the_rope_and_looks_again(mo
         assert step.move["kind"] == "SPREAD" and step.grasp["rule"] == "spread"
         assert "at no rope end" in step.move["note"]
         assert np.linalg.norm(after[:, :2] - before[:, :2], axis=1).max() > 0.03  # an end was carried away
+    last = episode.steps[-1]  # trusted all the same, and the report says so
+    assert last.note == f"0 crossings trusted after {looks} spread(s), in doubt: " + Doubting().doubts()[0]
 
 
 def _fake_rehearse(outcomes_by_name, drawn):
