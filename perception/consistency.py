@@ -4,10 +4,10 @@
 crossings of ``k`` open ropes in ``c`` connected groups (Euler's formula: ``n`` crossings of degree 4 and
 ``2k`` ends of degree 1, ``2n + k`` edges), so one rope with ``n`` crossings bounds ``n``. The ropes of a
 scene, drawn at their widths, cannot enclose more regions of the table than that unless two traced passages
-touch without crossing: rope that lies against rope (in the simulation's tangles, 4 of 48 readings that were
-right), or a crossing that the tracing read as two passages that meet and turn back (a 0-crossing reading of
-a rope that loops). :func:`unexplained_regions` finds the regions beyond the count, so that a robot looks
-again before it trusts such a reading (:class:`robot.loop.VisionPerceiver`'s doubts).
+touch without crossing: rope that lies against rope (a rope end resting against the rope), or a crossing
+that the tracing read as two passages that meet and turn back (a 0-crossing reading of a rope that loops).
+:func:`unexplained_regions` finds the regions beyond the count, so that a robot looks again before it trusts
+such a reading (:class:`robot.loop.VisionPerceiver`'s doubts).
 
 *Untraced rope.* Rope that the rope map sees but no traced rope covers (:func:`untraced_rope`): most often the
 curls of a knot pulled tight, which the tracing passes straight through, so the reading misses their

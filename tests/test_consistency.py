@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from knotcore.notation import parse
-from perception.consistency import Region, bounded_regions, enclosed_regions, unexplained_regions
+from perception.consistency import Region, bounded_regions, enclosed_regions, unexplained_regions, untraced_rope
 from perception.scene import Scene
 
 
@@ -60,6 +60,13 @@ def test_small_regions_and_regions_at_the_border_are_not_counted():
     # a rope that runs out of view at the top and comes back: what it holds touches the border
     u = np.array([[100.0, -10.0, 0.0], [100.0, 150.0, 0.0], [200.0, 150.0, 0.0], [200.0, -10.0, 0.0]])
     assert enclosed_regions(Scene.from_polylines([u], widths=[10.0])) == []
+
+
+def test_an_untraced_rope_mask_of_another_size_is_refused():
+    scene = Scene.from_polylines([_loop()], widths=[10.0])
+    with pytest.raises(ValueError, match="image size"):
+        untraced_rope(scene, np.zeros((100, 100), bool))
+    assert untraced_rope(scene, np.zeros((320, 640), bool)) == []
 
 
 def test_the_annotated_picture_rings_the_doubts():
