@@ -91,11 +91,7 @@ def untraced_rope(scene: Scene, rope: np.ndarray, *, min_area: float = MIN_UNTRA
         raise ValueError(f"the rope mask must be the scene's image size {covered.shape}, got {np.shape(rope)}")
     left = ((np.asarray(rope) > 0) & (covered == 0)).astype(np.uint8)
     edge = cv2.dilate(covered, np.ones((3, 3), np.uint8)) > covered  # the pixels just outside the covered rope
-    n, label, stats, centres = cv2.connectedComponentsWithStats(left, connectivity=4)
-    touching = set(np.unique(label[edge & (left > 0)]).tolist())
-    out = [Region(int(stats[k, cv2.CC_STAT_AREA]), (float(centres[k][0]), float(centres[k][1])))
-           for k in range(1, n) if k in touching and stats[k, cv2.CC_STAT_AREA] >= min_area * width**2]  # fmt: skip
-    return sorted(out, key=lambda r: -r.area)
+    return [r for r, _ in _patches(left, min_area * width**2, touching=edge)]
 
 
 def _width(scene: Scene) -> float:
@@ -115,14 +111,18 @@ def _drawn(scene: Scene, wider: float = 0.0) -> np.ndarray:
     return canvas
 
 
-def _patches(mask: np.ndarray, min_area: float) -> list[tuple[Region, tuple[int, int, int, int]]]:
-    """The 4-connected patches of a 0/1 mask of at least ``min_area`` px, largest first, each with its box."""
+def _patches(
+    mask: np.ndarray, min_area: float, *, touching: np.ndarray | None = None
+) -> list[tuple[Region, tuple[int, int, int, int]]]:
+    """The 4-connected patches of a 0/1 mask of at least ``min_area`` px (with ``touching``, a bool mask, only
+    those with a pixel on it), largest first, each with its box."""
     import cv2
 
-    n, _, stats, centres = cv2.connectedComponentsWithStats(mask, connectivity=4)
+    n, label, stats, centres = cv2.connectedComponentsWithStats(mask, connectivity=4)
+    keep = None if touching is None else set(np.unique(label[touching & (mask > 0)]).tolist())
     out = []
     for k in range(1, n):
         x, y, dx, dy, area = (int(v) for v in stats[k])
-        if area >= min_area:
+        if area >= min_area and (keep is None or k in keep):
             out.append((Region(area, (float(centres[k][0]), float(centres[k][1]))), (x, y, dx, dy)))
     return sorted(out, key=lambda item: -item[0].area)
