@@ -6,7 +6,8 @@ in the seed's notation; ``--json`` prints ``code``, ``seed`` (``null`` when no d
 count), ``warnings``, ``dropped`` (boxes, from 1, that gave no crossing) and ``scene`` (the scene JSON);
 ``-o FILE.png`` writes the annotated picture. ``--method`` picks the pipeline: ``trace`` (default; one
 network predicts local rope maps and the rope is traced, :mod:`perception.trace_pipeline`) or ``seed`` (the
-seed's gradient map, detector and decoder, :mod:`perception.pipeline`). ``--oracle DIR`` answers the
+seed's gradient map, detector and decoder, :mod:`perception.pipeline`); ``--flips`` averages the trace
+method's network over four flips of the image (:mod:`perception.averaging`). ``--oracle DIR`` answers the
 networks from a synthetic data folder's ground truth for the image with the same name
 (DIR/scenes/{stem}.json), to test the decoder.
 
@@ -62,7 +63,7 @@ def _pipeline(args: argparse.Namespace, image_path: Path):
 
     if args.oracle is None:
         if args.method == "trace":
-            return TracePipeline.default(rule=args.rule)
+            return TracePipeline.default(rule=args.rule, average_flips=args.flips)
         return Pipeline.default(rule=args.rule)
     from perception.oracle import OracleDetector, OracleGradient, OracleRopeMaps, load_folder_sample
 
@@ -78,6 +79,9 @@ def run_recognize(args: argparse.Namespace) -> int:
     from perception.images import read_image
 
     path = Path(args.image)
+    if args.flips and (args.method != "trace" or args.oracle is not None):
+        raise PerceptionError("--flips averages the trace method's network over flips: it needs --method trace "
+                              "and no --oracle")  # fmt: skip
     image, notes = read_image(path, resize=args.resize)
     pipeline = _pipeline(args, path)
     if args.ropes is not None:  # the seed method decodes this many; the tracing method checks its count
@@ -128,6 +132,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, list[str]]:
         help="trace: rope maps and tracing (default); seed: the seed's gradient map, detector and decoder",
     )
     r.add_argument("--rule", choices=["extended", "seed"], default="extended", help="the scene-type rule")
+    r.add_argument(
+        "--flips",
+        action="store_true",
+        help="trace method: average the network's maps over four flips of the image (about 2x slower)",
+    )
     r.add_argument(
         "--ropes",
         type=int,

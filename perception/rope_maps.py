@@ -18,6 +18,7 @@ recovered by tracing (:mod:`perception.tracer`):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,20 @@ import numpy as np
 from perception.errors import PerceptionError
 from perception.scene import Scene, arc_lengths
 
-__all__ = ["RopeMaps", "direction_map", "overlap_map", "doubled_angle", "draw_rope"]
+__all__ = ["RopeMaps", "direction_map", "overlap_map", "doubled_angle", "draw_rope", "flip_direction"]
+
+
+def flip_direction(
+    direction: np.ndarray, *, horizontal: bool = False, vertical: bool = False, transpose: bool = False
+) -> np.ndarray:
+    """The direction map ``(..., 2)`` = (cos 2φ, sin 2φ) of an image flipped or transposed (the map's pixels
+    must be moved the same way separately). A flip negates φ (so sin 2φ); a transpose sends φ to 90° - φ."""
+    d = np.array(direction, dtype=np.float32, copy=True)
+    if horizontal != vertical:
+        d[..., 1] *= -1
+    if transpose:
+        d[..., 0] *= -1
+    return d
 
 
 def doubled_angle(tangent: np.ndarray) -> np.ndarray:
@@ -126,6 +140,32 @@ class RopeMaps:
             return a / 255.0 if a.max(initial=0) > 1 else a
 
         return cls(m.astype(np.float32), direction, unit(overlap), unit(ends))
+
+    def flipped(self, *, horizontal: bool = False, vertical: bool = False) -> RopeMaps:
+        """The maps of the image flipped left-right and/or upside down: every map's pixels moved, and the
+        direction map turned with them (:func:`flip_direction`). Flipping twice gives the maps back."""
+
+        def move(a: np.ndarray) -> np.ndarray:
+            a = a[:, ::-1] if horizontal else a
+            return np.ascontiguousarray(a[::-1] if vertical else a)
+
+        direction = flip_direction(self.direction, horizontal=horizontal, vertical=vertical)
+        return RopeMaps(move(self.rope), move(direction), move(self.overlap), move(self.ends))
+
+    @classmethod
+    def mean(cls, maps: Sequence[RopeMaps]) -> RopeMaps:
+        """The pixel-wise mean of maps of one image (the probabilities and the direction vectors averaged; a
+        direction the maps disagree on comes out short, as an uncertain one should)."""
+        if not maps:
+            raise PerceptionError("the mean of no rope maps is undefined")
+        shapes = {m.shape for m in maps}
+        if len(shapes) > 1:
+            raise PerceptionError(f"rope maps of different shapes cannot be averaged: {sorted(shapes)}")
+
+        def avg(name: str) -> np.ndarray:
+            return np.mean([np.asarray(getattr(m, name), dtype=np.float32) for m in maps], axis=0)
+
+        return cls(avg("rope"), avg("direction"), avg("overlap"), avg("ends"))
 
     def picture(self) -> np.ndarray:
         """An (H, W, 3) uint8 RGB view: hue is the rope's direction (φ mod 180°), brightness the rope

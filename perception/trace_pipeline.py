@@ -77,14 +77,19 @@ class TracePipeline:
         self.size = size
 
     @classmethod
-    def default(cls, *, rule: str = "extended", weights: str | Path | None = None) -> TracePipeline:
+    def default(
+        cls, *, rule: str = "extended", weights: str | Path | None = None, average_flips: bool = False
+    ) -> TracePipeline:
         """The shipped rope-maps model (``perception/weights/rope.pt``, or the ``weights`` file given) and the
         decoder settings tuned with it on the validation images (its JSON's ``decoder``); raises WeightsError
-        if missing or bad."""
+        if missing or bad. ``average_flips``: read the mean of the model's maps of four flips of the image
+        (:class:`~perception.averaging.FlipAveraged`; slower, better on the simulated camera's frames)."""
+        from perception.averaging import FlipAveraged
         from perception.models import load_rope_model
 
         model = load_rope_model(weights)
-        return cls(model, decoder_for(model.config), rule=rule)
+        decoder = decoder_for(model.config)
+        return cls(FlipAveraged(model) if average_flips else model, decoder, rule=rule)
 
     def maps(self, image: np.ndarray) -> RopeMaps:
         """The model's maps of an image, checked."""

@@ -243,6 +243,11 @@ def sim_weights() -> Path | None:
     return path if path.exists() else None
 
 
+#: whether the vision perceiver's tracing pipeline reads the mean of its network's maps of four flips of the
+#: frame (:class:`perception.averaging.FlipAveraged`, read when the perceiver is made): on 160 simulated frames
+#: of 1-5 crossings (two sets of 80) it read 109 diagrams right against 98 without (docs/tracing.md, session 22)
+AVERAGE_FLIPS = True
+
 #: whether the vision perceiver tells the tracing pipeline how many ropes lie on the table (read at call time,
 #: so ``bench/bench_untangle.py --set robot.loop.COUNT_ROPES=false`` measures without it)
 COUNT_ROPES = True
@@ -253,7 +258,8 @@ class VisionPerceiver:
     (:class:`perception.trace_pipeline.TracePipeline`, ``method="trace"``, default) or the seed's
     (:class:`perception.pipeline.Pipeline`, ``method="seed"``), with the shipped weights; or any
     ``pipeline`` (image -> DecodeResult) given. The tracing pipeline takes the rope-maps weights
-    fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others.
+    fine-tuned on the simulated camera (:func:`sim_weights`) unless ``weights`` names others, averaged over
+    four flips of each frame (``average_flips``, by default :data:`AVERAGE_FLIPS`).
 
     The robot knows how many ropes it put on the table: a pipeline with a ``ropes_in_view`` attribute (the
     tracing pipeline's) is told, before each image, how many ropes the world holds (``count_ropes``, by
@@ -268,12 +274,16 @@ class VisionPerceiver:
         method: str = "trace",
         weights: str | Path | None = None,
         count_ropes: bool | None = None,
+        average_flips: bool | None = None,
     ) -> None:
         if pipeline is None:
             if method == "trace":
                 from perception.trace_pipeline import TracePipeline
 
-                pipeline = TracePipeline.default(weights=weights if weights is not None else sim_weights())
+                flips = AVERAGE_FLIPS if average_flips is None else average_flips
+                pipeline = TracePipeline.default(
+                    weights=weights if weights is not None else sim_weights(), average_flips=flips
+                )
             elif method == "seed":
                 from perception.pipeline import Pipeline
 

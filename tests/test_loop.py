@@ -145,6 +145,17 @@ def test_cli_refuses_bad_arguments(capsys):
     assert "--rehearse must be 0 or more" in capsys.readouterr().err
 
 
+def test_vision_perceiver_averages_over_flips_unless_told_not_to(monkeypatch):
+    from perception.averaging import FlipAveraged
+    from robot import loop
+    from robot.loop import VisionPerceiver
+
+    assert isinstance(VisionPerceiver().pipeline.model, FlipAveraged)  # AVERAGE_FLIPS, the default
+    assert not isinstance(VisionPerceiver(average_flips=False).pipeline.model, FlipAveraged)
+    monkeypatch.setattr(loop, "AVERAGE_FLIPS", False)
+    assert not isinstance(VisionPerceiver().pipeline.model, FlipAveraged)
+
+
 def test_vision_perceiver_takes_a_pipeline_or_a_method():
     from perception.decoder import DecodeResult
     from robot.loop import PerceptionFailure, VisionPerceiver

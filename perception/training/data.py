@@ -23,6 +23,7 @@ import torch
 from torch.utils.data import Dataset
 
 from perception.errors import PerceptionError
+from perception.rope_maps import flip_direction
 
 __all__ = [
     "Arrays",
@@ -196,19 +197,6 @@ class DetectorSamples(_Samples):
                 image = image[::-1]
                 boxes[:, [1, 3]] = h - boxes[:, [3, 1]]
         return {"image": _chw(image), "boxes": torch.from_numpy(boxes)}
-
-
-def flip_direction(
-    direction: np.ndarray, *, horizontal: bool = False, vertical: bool = False, transpose: bool = False
-) -> np.ndarray:
-    """The direction map ``(..., 2)`` = (cos 2φ, sin 2φ) of an image flipped or transposed (the map's pixels
-    must be moved the same way separately). A flip negates φ (so sin 2φ); a transpose sends φ to 90° - φ."""
-    d = np.array(direction, dtype=np.float32, copy=True)
-    if horizontal != vertical:
-        d[..., 1] *= -1
-    if transpose:
-        d[..., 0] *= -1
-    return d
 
 
 class RopeSamples(_Samples):
