@@ -7,9 +7,10 @@ one picture per step (the camera image with grasp and target marked; for vision 
 recognition), ``summary.gif`` and ``report.json``. Bad input exits 2 with one ``error:`` line; an episode
 that does not reach 0 exits 1.
 
-``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S]`` writes
-rendered tangles with their ground truth in the synthetic data folders' layout (:mod:`robot.sim.dataset`),
-for training perception on the simulated camera.
+``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S] [--moves K]``
+writes rendered tangles with their ground truth in the synthetic data folders' layout (:mod:`robot.sim.dataset`),
+for training perception on the simulated camera; with ``--moves`` also the frames of up to K moves of the
+oracle loop on each.
 """
 
 from __future__ import annotations
@@ -62,6 +63,12 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--ropes", type=int, choices=(1, 2), default=1)
     d.add_argument("--crossings", type=int, nargs=2, default=(1, 6), metavar=("LO", "HI"))
     d.add_argument("--seed", type=int, default=0)
+    d.add_argument(
+        "--moves",
+        type=int,
+        default=0,
+        help="then let the oracle loop work on each tangle for up to this many moves and write every frame it sees",
+    )
     d.add_argument("--no-progress", action="store_true")
     return parser
 
@@ -71,7 +78,7 @@ def _sim_dataset(args: argparse.Namespace) -> int:
 
     try:
         out = write_sim_dataset(args.out, args.count, ropes=args.ropes, crossings=tuple(args.crossings),
-                                seed=args.seed, progress=not args.no_progress)  # fmt: skip
+                                seed=args.seed, moves=args.moves, progress=not args.no_progress)  # fmt: skip
     except ValueError as e:
         return _error(str(e))
     print(f"{out}: {len(list((out / 'scenes').glob('*.json')))} scene(s)")

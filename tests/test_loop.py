@@ -303,6 +303,27 @@ def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
     assert main(["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "3", "1"]) == 2
 
 
+def test_sim_dataset_with_moves_writes_the_loops_frames_too(tmp_path, capsys):
+    import json
+
+    from perception.training.data import open_source
+    from robot.cli import main
+
+    args = ["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "1", "1", "--seed", "3"]
+    assert main([*args, "--moves", "1", "--no-progress"]) == 0
+    src = open_source(tmp_path)
+    assert src.ids[0] == "000000" and src.ids[1:] and all(i.startswith("000000-") for i in src.ids[1:])
+    assert json.loads((tmp_path / "manifest.json").read_text())["moves"] == 1
+    assert len(src.scene("000000").crossings) == 1
+    first, after = (src.sample(i, gradient=False) for i in ("000000", src.ids[-1]))
+    assert after.mask.shape == (320, 640) and not np.array_equal(first.image, after.image)  # the rope was moved
+    stamp = (tmp_path / "scenes" / f"{src.ids[-1]}.json").stat().st_mtime_ns
+    assert main([*args, "--moves", "1", "--no-progress"]) == 0  # done: resumed, nothing rewritten
+    assert (tmp_path / "scenes" / f"{src.ids[-1]}.json").stat().st_mtime_ns == stamp
+    assert main([*args, "--moves", "-1"]) == 2
+    assert "moves must be a non-negative integer" in capsys.readouterr().err
+
+
 def _crossing_ropes(world):
     """Two straight ropes in view, one across the other: one crossing."""
     from robot.sim.rope import RopeSpec

@@ -7,10 +7,17 @@ overhead camera and writes, per scene, ``images/{id}.png``, the true rope ``mask
 the rope's width at each in-view free end) and ``scenes/{id}.json`` (the oracle's scene,
 :func:`robot.loop.scene_from_world`), the scene file last: it marks a complete sample, so an interrupted
 run resumes where it stopped. ``python -m perception train --task rope --data DIR`` reads the folder.
+
+With ``moves`` the untangling loop then works on each tangle, with the oracle's perception, for up to that
+many moves (:func:`robot.loop.run_episode`), and every frame it looks at is a sample too
+(``{id}-{k:02d}``, k = 1, 2, ...): the states the robot's camera meets in the loop (ropes pulled, knots
+tightened, ends carried over the rope), which freshly dropped tangles do not show. A tangle's frames are
+written together once its episode ends, its first scene file last.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -26,18 +33,17 @@ def write_sim_dataset(
     ropes: int = 1,
     crossings: tuple[int, int] = (1, 6),
     seed: int = 0,
+    moves: int = 0,
     progress: bool = True,
 ) -> Path:
-    """Write ``count`` rendered tangles of ``ropes`` rope(s) with ``crossings`` (lo, hi) crossings to ``out``.
+    """Write ``count`` rendered tangles of ``ropes`` rope(s) with ``crossings`` (lo, hi) crossings to ``out``,
+    each followed by the frames of up to ``moves`` moves of the loop on it (see the module docstring).
 
     Scene ``i`` uses tangle seed ``seed * 100_000 + i``; a tangle that cannot be made is skipped (its id
     left out). Returns ``out``.
     """
-    import cv2
     from tqdm import tqdm
 
-    from knotcore.diagram import End
-    from perception.rope_maps import overlap_map
     from robot.errors import RobotError
     from robot.loop import scene_from_world
     from robot.sim.render import render
@@ -49,10 +55,14 @@ def write_sim_dataset(
         raise ValueError(f"count must be a non-negative integer, got {count!r}")
     if ropes not in (1, 2) or not 1 <= lo <= hi:
         raise ValueError(f"need ropes 1 or 2 and 1 <= lo <= hi crossings, got ropes={ropes!r}, crossings={crossings!r}")
+    if not (isinstance(moves, int) and moves >= 0):
+        raise ValueError(f"moves must be a non-negative integer, got {moves!r}")
     out = Path(out)
     for sub in ("images", "masks", "overlap", "ends", "scenes"):
         (out / sub).mkdir(parents=True, exist_ok=True)
     manifest = {"source": "robot.sim", "ropes": ropes, "crossings": [lo, hi], "seed": seed, "count": count}
+    if moves:
+        manifest["moves"] = moves
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     for i in tqdm(range(count), desc="sim scenes", disable=not progress):
         sid = f"{i:06d}"
@@ -68,18 +78,50 @@ def write_sim_dataset(
             world.park(seconds=0.5)
             frame = render(world)
             try:
-                scene = scene_from_world(world)
+                samples = [(sid, frame, scene_from_world(world))]
             except RobotError:
                 continue
-        h, w = frame.rgb.shape[:2]
-        ends = np.zeros((h, w), np.uint8)
-        for rope, strand in zip(scene.ropes, scene.diagram.strands):
-            for end, p in ((strand.head, rope.polyline[0]), (strand.tail, rope.polyline[-1])):
-                if end is End.FREE:
-                    cv2.circle(ends, (int(round(p[0])), int(round(p[1]))), int(round(rope.width)), 255, -1)
-        cv2.imwrite(str(out / "images" / f"{sid}.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
-        cv2.imwrite(str(out / "masks" / f"{sid}.png"), (frame.rope + 1).clip(0, 255).astype(np.uint8))
-        cv2.imwrite(str(out / "overlap" / f"{sid}.png"), (overlap_map(scene, (h, w)) * 255).astype(np.uint8))
-        cv2.imwrite(str(out / "ends" / f"{sid}.png"), ends)
-        (out / "scenes" / f"{sid}.json").write_text(json.dumps(scene.to_json()))
+            if moves:
+                samples += _loop_frames(world, sid, moves)
+        for name, frame, scene in reversed(samples):  # the first scene file last: it marks the tangle done
+            _write_sample(out, name, frame, scene)
     return out
+
+
+def _loop_frames(world, sid: str, moves: int) -> list:
+    """The (id, frame, scene) of every frame after the first that the oracle loop looks at in up to ``moves``
+    moves on ``world``."""
+    from robot.errors import RobotError
+    from robot.loop import OraclePerceiver, run_episode
+
+    seen: list = []
+
+    class Recorder(OraclePerceiver):
+        def __call__(self, world, frame):
+            scene, picture = super().__call__(world, frame)
+            seen.append((frame, scene))
+            return scene, picture
+
+    with contextlib.suppress(RobotError):  # an episode that breaks keeps the frames it saw
+        run_episode(world, Recorder(), strategy="optimal", costs="arm", max_steps=moves)
+    return [(f"{sid}-{k:02d}", frame, scene) for k, (frame, scene) in enumerate(seen[1:], start=1)]
+
+
+def _write_sample(out: Path, sid: str, frame, scene) -> None:
+    """One sample's five files (see the module docstring), the scene file last."""
+    import cv2
+
+    from knotcore.diagram import End
+    from perception.rope_maps import overlap_map
+
+    h, w = frame.rgb.shape[:2]
+    ends = np.zeros((h, w), np.uint8)
+    for rope, strand in zip(scene.ropes, scene.diagram.strands):
+        for end, p in ((strand.head, rope.polyline[0]), (strand.tail, rope.polyline[-1])):
+            if end is End.FREE:
+                cv2.circle(ends, (int(round(p[0])), int(round(p[1]))), int(round(rope.width)), 255, -1)
+    cv2.imwrite(str(out / "images" / f"{sid}.png"), cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
+    cv2.imwrite(str(out / "masks" / f"{sid}.png"), (frame.rope + 1).clip(0, 255).astype(np.uint8))
+    cv2.imwrite(str(out / "overlap" / f"{sid}.png"), (overlap_map(scene, (h, w)) * 255).astype(np.uint8))
+    cv2.imwrite(str(out / "ends" / f"{sid}.png"), ends)
+    (out / "scenes" / f"{sid}.json").write_text(json.dumps(scene.to_json()))
