@@ -7,10 +7,11 @@ one picture per step (the camera image with grasp and target marked; for vision 
 recognition), ``summary.gif`` and ``report.json``. Bad input exits 2 with one ``error:`` line; an episode
 that does not reach 0 exits 1.
 
-``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S] [--moves K]``
+``python -m robot sim-dataset --out DIR --count N [--ropes 1|2] [--crossings LO HI] [--seed S] [--moves K]
+[--loop oracle|vision]``
 writes rendered tangles with their ground truth in the synthetic data folders' layout (:mod:`robot.sim.dataset`),
 for training perception on the simulated camera; with ``--moves`` also the frames of up to K moves of the
-oracle loop on each.
+loop on each (choosing its moves on the oracle's scene, or with ``--loop vision`` on the vision pipeline's).
 """
 
 from __future__ import annotations
@@ -69,6 +70,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=0,
         help="then let the oracle loop work on each tangle for up to this many moves and write every frame it sees",
     )
+    d.add_argument(
+        "--loop",
+        choices=("oracle", "vision"),
+        default="oracle",
+        help="with --moves: the loop chooses its moves on the oracle's scene (default) or on the vision "
+        "pipeline's reading (the frames a vision episode meets; the ground truth is the oracle's)",
+    )
     d.add_argument("--no-progress", action="store_true")
     return parser
 
@@ -78,7 +86,8 @@ def _sim_dataset(args: argparse.Namespace) -> int:
 
     try:
         out = write_sim_dataset(args.out, args.count, ropes=args.ropes, crossings=tuple(args.crossings),
-                                seed=args.seed, moves=args.moves, progress=not args.no_progress)  # fmt: skip
+                                seed=args.seed, moves=args.moves, loop=args.loop,
+                                progress=not args.no_progress)  # fmt: skip
     except ValueError as e:
         return _error(str(e))
     print(f"{out}: {len(list((out / 'scenes').glob('*.json')))} scene(s)")

@@ -324,6 +324,42 @@ def test_sim_dataset_with_moves_writes_the_loops_frames_too(tmp_path, capsys):
     assert "moves must be a non-negative integer" in capsys.readouterr().err
 
 
+def test_sim_dataset_with_the_vision_loop_records_the_oracles_truth(tmp_path, monkeypatch, capsys):
+    """``--loop vision``: the loop moves on what the vision pipeline reads, and each frame is written with the
+    oracle's scene (the ground truth), whatever the pipeline read."""
+    import json
+
+    import robot.sim.dataset as dataset
+    from perception.training.data import open_source
+    from robot.cli import main
+
+    read = []
+
+    class Counting:  # the shipped pipeline, counting the frames it reads
+        def __init__(self, inner):
+            self.inner, self.ropes_in_view = inner, None
+
+        def __call__(self, rgb):
+            self.inner.ropes_in_view = self.ropes_in_view
+            result = self.inner(rgb)
+            read.append(result.scene.code if result.scene is not None else None)
+            return result
+
+    shipped = dataset._vision_pipeline
+    monkeypatch.setattr(dataset, "_vision_pipeline", lambda: Counting(shipped()))
+    args = ["sim-dataset", "--out", str(tmp_path), "--count", "1", "--crossings", "1", "1", "--seed", "3"]
+    assert main([*args, "--moves", "1", "--loop", "vision", "--no-progress"]) == 0
+    src = open_source(tmp_path)
+    assert json.loads((tmp_path / "manifest.json").read_text())["loop"] == "vision"
+    assert src.ids[0] == "000000" and len(read) >= len(src.ids) >= 2  # the pipeline read every frame
+    assert all(src.scene(i).source == "oracle" for i in src.ids)  # written with the ground truth
+    with pytest.raises(SystemExit):
+        main([*args, "--moves", "1", "--loop", "camera"])
+    assert "invalid choice: 'camera'" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="loop must be one of oracle, vision"):
+        dataset.write_sim_dataset(tmp_path, 1, moves=1, loop="camera")
+
+
 def _crossing_ropes(world):
     """Two straight ropes in view, one across the other: one crossing."""
     from robot.sim.rope import RopeSpec

@@ -11,8 +11,11 @@ run resumes where it stopped. ``python -m perception train --task rope --data DI
 With ``moves`` the untangling loop then works on each tangle, with the oracle's perception, for up to that
 many moves (:func:`robot.loop.run_episode`), and every frame it looks at is a sample too
 (``{id}-{k:02d}``, k = 1, 2, ...): the states the robot's camera meets in the loop (ropes pulled, knots
-tightened, ends carried over the rope), which freshly dropped tangles do not show. A tangle's frames are
-written together once its episode ends, its first scene file last.
+tightened, ends carried over the rope), which freshly dropped tangles do not show. With ``loop="vision"``
+the loop chooses its moves on what the vision pipeline reads instead (:class:`robot.loop.VisionPerceiver`),
+so that the frames are those a vision episode meets, misreadings and their moves included; each frame's
+ground truth is still the oracle's scene. A tangle's frames are written together once its episode ends,
+its first scene file last.
 """
 
 from __future__ import annotations
@@ -23,7 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_sim_dataset"]
+__all__ = ["write_sim_dataset", "LOOPS"]
+
+#: how the loop of ``write_sim_dataset(moves=...)`` perceives: the oracle's scene, or the vision pipeline
+LOOPS = ("oracle", "vision")
 
 
 def write_sim_dataset(
@@ -34,10 +40,12 @@ def write_sim_dataset(
     crossings: tuple[int, int] = (1, 6),
     seed: int = 0,
     moves: int = 0,
+    loop: str = "oracle",
     progress: bool = True,
 ) -> Path:
     """Write ``count`` rendered tangles of ``ropes`` rope(s) with ``crossings`` (lo, hi) crossings to ``out``,
-    each followed by the frames of up to ``moves`` moves of the loop on it (see the module docstring).
+    each followed by the frames of up to ``moves`` moves of the loop on it, perceiving by ``loop``
+    (``"oracle"`` or ``"vision"``; see the module docstring).
 
     Scene ``i`` uses tangle seed ``seed * 100_000 + i``; a tangle that cannot be made is skipped (its id
     left out). Returns ``out``.
@@ -57,13 +65,17 @@ def write_sim_dataset(
         raise ValueError(f"need ropes 1 or 2 and 1 <= lo <= hi crossings, got ropes={ropes!r}, crossings={crossings!r}")
     if not (isinstance(moves, int) and moves >= 0):
         raise ValueError(f"moves must be a non-negative integer, got {moves!r}")
+    if loop not in LOOPS:
+        raise ValueError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
     out = Path(out)
     for sub in ("images", "masks", "overlap", "ends", "scenes"):
         (out / sub).mkdir(parents=True, exist_ok=True)
     manifest = {"source": "robot.sim", "ropes": ropes, "crossings": [lo, hi], "seed": seed, "count": count}
     if moves:
         manifest["moves"] = moves
+        manifest["loop"] = loop
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    pipeline = _vision_pipeline() if moves and loop == "vision" else None
     for i in tqdm(range(count), desc="sim scenes", disable=not progress):
         sid = f"{i:06d}"
         if (out / "scenes" / f"{sid}.json").exists():
@@ -82,28 +94,37 @@ def write_sim_dataset(
             except RobotError:
                 continue
             if moves:
-                samples += _loop_frames(world, sid, moves)
+                samples += _loop_frames(world, sid, moves, pipeline)
         for name, frame, scene in reversed(samples):  # the first scene file last: it marks the tangle done
             _write_sample(out, name, frame, scene)
     return out
 
 
-def _loop_frames(world, sid: str, moves: int) -> list:
-    """The (id, frame, scene) of every frame after the first that the oracle loop looks at in up to ``moves``
-    moves on ``world``."""
+def _vision_pipeline():
+    """The pipeline a default :class:`robot.loop.VisionPerceiver` reads with (made once: it loads weights)."""
+    from robot.loop import VisionPerceiver
+
+    return VisionPerceiver().pipeline
+
+
+def _loop_frames(world, sid: str, moves: int, pipeline=None) -> list:
+    """The (id, frame, true scene) of every frame after the first that the loop looks at in up to ``moves``
+    moves on ``world``: the oracle loop, or with ``pipeline`` the vision loop reading with it."""
     from robot.errors import RobotError
-    from robot.loop import OraclePerceiver, run_episode
+    from robot.loop import OraclePerceiver, VisionPerceiver, run_episode
 
     seen: list = []
+    oracle = OraclePerceiver()
 
-    class Recorder(OraclePerceiver):
+    class Recorder(OraclePerceiver if pipeline is None else VisionPerceiver):
         def __call__(self, world, frame):
             scene, picture = super().__call__(world, frame)
-            seen.append((frame, scene))
+            seen.append((frame, scene if pipeline is None else oracle(world, frame)[0]))
             return scene, picture
 
+    perceiver = Recorder() if pipeline is None else Recorder(pipeline)
     with contextlib.suppress(RobotError):  # an episode that breaks keeps the frames it saw
-        run_episode(world, Recorder(), strategy="optimal", costs="arm", max_steps=moves)
+        run_episode(world, perceiver, strategy="optimal", costs="arm", max_steps=moves)
     return [(f"{sid}-{k:02d}", frame, scene) for k, (frame, scene) in enumerate(seen[1:], start=1)]
 
 
