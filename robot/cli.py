@@ -21,6 +21,8 @@ import json
 import sys
 from collections.abc import Sequence
 
+from robot.sim.dataset import LOOPS
+
 __all__ = ["main", "build_parser", "DEFAULT_SCENE"]
 
 #: the built-in default scene of the README's main command: one rope, two crossings, seed 3
@@ -68,11 +70,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--moves",
         type=int,
         default=0,
-        help="then let the oracle loop work on each tangle for up to this many moves and write every frame it sees",
+        help="then let the loop work on each tangle for up to this many moves and write every frame it sees",
     )
     d.add_argument(
         "--loop",
-        choices=("oracle", "vision"),
+        choices=LOOPS,
         default="oracle",
         help="with --moves: the loop chooses its moves on the oracle's scene (default) or on the vision "
         "pipeline's reading (the frames a vision episode meets; the ground truth is the oracle's)",
