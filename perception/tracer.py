@@ -20,7 +20,8 @@ followed through the image (docs/tracing.md has the details and the limits):
    spot a third time (a rope crosses a place at most twice).
 4. *Over/under*: each traced vertex gets a height, the agreement ``cos 2(φ_map - φ_trace)`` of the
    direction map with the trace's own direction (1 on the upper passage); :meth:`Scene.from_polylines`
-   finds the crossings of the traced polylines and takes the higher passage as over. A second pass decides
+   finds the crossings of the traced polylines and takes the higher passage as over; loops and lenses shorter
+   than a rope can make (a trace's wavers) are taken out first. A second pass decides
    each crossing by the direction map averaged over the spot where the passages overlap, and sets the
    heights there to match; how clearly it decided is the crossing's ``confidence``.
 5. *Order*: ropes are oriented and numbered by the synthetic data's rule
@@ -39,6 +40,7 @@ those the diagram bounds (a crossing traced as two passages that touch and turn 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -176,7 +178,10 @@ class TraceDecoder:
     this, two ropes whose ends the end map missed are joined into one (0: never). ``min_loop`` (rope widths)
     is the shortest loop kept: a rope ``w`` wide cannot go round a loop shorter than ``π w`` without lying on
     itself, and a trace that wavers where it passes a sharp crossing makes such loops (:func:`_without_kinks`;
-    0: all kept). ``min_region`` and
+    0: all kept). ``max_sliver_length`` and ``max_sliver_gap`` (rope widths) find the lenses no rope makes: two
+    crossings that follow each other along both passages, at most ``max_sliver_length`` apart on each, the lens
+    between on average narrower than ``max_sliver_gap``, made by a trace that wavers across a rope beside it; one
+    of its stretches is made straight (:func:`_without_slivers`; ``max_sliver_length`` 0: none). ``min_region`` and
     ``min_untraced`` (squared rope widths) are the least regions of the table enclosed beyond what the diagram
     bounds, and of rope left untraced, that the result reports (:mod:`perception.consistency`;
     ``details["unexplained"]`` and ``details["untraced"]``, with a warning each; 0: not checked).
@@ -210,6 +215,8 @@ class TraceDecoder:
     cap_end: float = 0.5
     cap_stop: float = 1.5
     min_loop: float = math.pi
+    max_sliver_length: float = 1.5
+    max_sliver_gap: float = 0.25
     min_region: float = MIN_REGION
     min_untraced: float = MIN_UNTRACED
 
@@ -377,6 +384,13 @@ class TraceDecoder:
             if cut is not None:  # loops shorter than a rope can make: the trace wavered at a sharp crossing
                 polylines = cut
                 scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+            if self.max_sliver_length > 0:  # lenses no rope makes: the trace wavered across a rope beside it
+                undone = _without_slivers(
+                    polylines, scene, self.max_sliver_length, self.max_sliver_gap,
+                    lambda q: Scene.from_polylines(q, widths=widths, image_size=(w, h), source="tracer"),
+                )  # fmt: skip
+                if undone is not None:
+                    polylines, scene = undone
             # second pass: each crossing decided by the direction map over the whole spot where the two
             # passages overlap (steadier than the heights at the few vertices nearest the crossing)
             votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
@@ -805,6 +819,103 @@ def _without_kinks(polylines: list[np.ndarray], scene: Scene, min_loop: float) -
             keep &= ~((along > a) & (along < b))
         out.append(p[keep])
     return out
+
+
+def _lens(scene: Scene, k1: int, s1: tuple[float, float], k2: int, s2: tuple[float, float]) -> tuple[float, float]:
+    """The longer of two stretches of rope between the same two crossings (px), and the mean gap between them
+    (the area of the lens they bound over that length, px)."""
+    from perception.scene import arc_lengths
+
+    def stretch(k: int, a: float, b: float) -> np.ndarray:
+        rope = scene.ropes[k]
+        along = arc_lengths(rope.polyline)
+        inner = rope.polyline[(along > a) & (along < b)]
+        return np.vstack([rope.point_at(a)[None], inner, rope.point_at(b)[None]])
+
+    a, b = stretch(k1, *s1), stretch(k2, *s2)
+    if math.hypot(*(b[0] - a[0])) > math.hypot(*(b[-1] - a[0])):
+        b = b[::-1]
+    ring = np.vstack([a, b[::-1]])
+    x, y = ring[:, 0], ring[:, 1]
+    area = 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
+    longer = max(s1[1] - s1[0], s2[1] - s2[0])
+    return longer, area / max(longer, 1e-9)
+
+
+def _slivers(scene: Scene, max_length: float, max_gap: float) -> list[tuple[frozenset[int], tuple, tuple]]:
+    """The slivers of a traced scene: two crossings that follow each other along both of their passages, each
+    stretch between them at most ``max_length`` rope widths long, the lens they bound narrower on average than
+    ``max_gap`` widths. Each as its two crossings' labels and its two stretches ``(strand, from, to)`` (arc
+    lengths, px), the narrowest lens first."""
+    passages: dict[int, list[tuple[float, int]]] = {}
+    for c in scene.crossings.values():
+        for q in (c.over, c.under):
+            passages.setdefault(q.strand, []).append((q.arc_length, c.label))
+    between: dict[frozenset[int], list[tuple[int, float, float]]] = {}
+    for k, seq in passages.items():
+        seq.sort()
+        for (a, la), (b, lb) in zip(seq, seq[1:]):
+            if la != lb:
+                between.setdefault(frozenset((la, lb)), []).append((k, a, b))
+    found = []
+    for labels, stretches in between.items():
+        if len(stretches) != 2:
+            continue
+        (k1, a1, b1), (k2, a2, b2) = stretches
+        if k1 == k2 and not (b1 < a2 or b2 < a1):  # one stretch: the crossings' two passages are not a lens
+            continue
+        c = scene.crossings[min(labels)]
+        width = max(scene.ropes[c.over.strand].width, scene.ropes[c.under.strand].width)
+        longer, gap = _lens(scene, k1, (a1, b1), k2, (a2, b2))
+        if longer <= max_length * width and gap <= max_gap * width:
+            found.append((gap, sorted(labels), (labels, (k1, a1, b1), (k2, a2, b2))))
+    return [s for *_, s in sorted(found, key=lambda f: (f[0], f[1]))]
+
+
+def _without_slivers(polylines: list[np.ndarray], scene: Scene, max_length: float, max_gap: float,
+                     make: Callable[[list[np.ndarray]], Scene]) -> tuple[list[np.ndarray], Scene] | None:  # fmt: skip
+    """The polylines (and their scene, made by ``make``) with each sliver (:func:`_slivers`) undone, or None
+    when none is.
+
+    A trace that wavers across a rope it runs beside, or crosses at a shallow angle, crosses it two or three
+    times where the rope crosses it once or not at all; a rope cannot make such a lens without lying on the
+    other. One of the two stretches (the shorter first) is made straight from half a rope width before the lens
+    to half a width after it (then one width, then one and a half); the change is kept only if it leaves every
+    other crossing where it was (within half a width) and no new one."""
+    from perception.scene import arc_lengths
+
+    changed = False
+    for _ in range(len(scene.crossings) // 2):
+        done = False
+        for labels, *stretches in _slivers(scene, max_length, max_gap):
+            others = np.array([c.centre for label, c in scene.crossings.items() if label not in labels]).reshape(-1, 2)
+            for (k, a, b), grow in itertools.product(sorted(stretches, key=lambda s: s[2] - s[1]), (0.5, 1.0, 1.5)):
+                margin = grow * scene.ropes[k].width
+                along = arc_lengths(polylines[k][:, :2])
+                keep = ~((along > a - margin) & (along < b + margin))
+                if keep.sum() < 2 or keep.all():
+                    continue
+                trial = [p[keep] if j == k else p for j, p in enumerate(polylines)]
+                try:
+                    again = make(trial)
+                except KnotcoreError:
+                    continue
+                now = np.array([c.centre for c in again.crossings.values()]).reshape(-1, 2)
+                if len(now) == len(others) and (len(now) == 0 or _matched(others, now, 0.5 * scene.ropes[k].width)):
+                    polylines, scene, done = trial, again, True
+                    break
+            if done:
+                break
+        if not done:
+            break
+        changed = True
+    return (polylines, scene) if changed else None
+
+
+def _matched(a: np.ndarray, b: np.ndarray, radius: float) -> bool:
+    """Whether every point of ``a`` has a point of ``b`` within ``radius``, and every point of ``b`` one of ``a``."""
+    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    return bool((d.min(axis=1) <= radius).all() and (d.min(axis=0) <= radius).all())
 
 
 def _set_heights(polylines: list[np.ndarray], scene: Scene, votes: dict[int, float]) -> list[np.ndarray]:

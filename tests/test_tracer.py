@@ -14,7 +14,16 @@ from perception.oracle import OracleRopeMaps
 from perception.rope_maps import RopeMaps, direction_map, doubled_angle, overlap_map
 from perception.scene import Scene
 from perception.trace_pipeline import TracePipeline
-from perception.tracer import RETRACE_SETTINGS, TraceDecoder, _Field, _Piece, _without_kinks, find_starts
+from perception.tracer import (
+    RETRACE_SETTINGS,
+    TraceDecoder,
+    _Field,
+    _Piece,
+    _slivers,
+    _without_kinks,
+    _without_slivers,
+    find_starts,
+)
 
 
 def _maps(p) -> RopeMaps:
@@ -152,6 +161,55 @@ def test_loops_shorter_than_a_rope_can_make_are_cut_out(radius, cut):
     assert len(Scene.from_polylines(got, widths=[10.0]).diagram) == 0
     assert got[0][0].tolist() == line[0].tolist() and got[0][-1].tolist() == line[-1].tolist()
     assert 20 < len(line) - len(got[0]) < 60  # the loop's vertices, between its two passages
+
+
+def _across(points: list[tuple[float, float]]) -> list[np.ndarray]:
+    """A straight rope along y = 160 (height 0) and one through ``points`` (height 1), both 10 px wide."""
+    line = np.column_stack([np.linspace(100, 500, 81), np.full(81, 160.0), np.zeros(81)])
+    other = np.array([(x, y, 1.0) for x, y in points])
+    return [line, other]
+
+
+def _scene(polylines: list[np.ndarray]) -> Scene:
+    return Scene.from_polylines(polylines, widths=[10.0, 10.0])
+
+
+@pytest.mark.parametrize(
+    "points, crossings, left",
+    [
+        # wavers back across the rope it crosses, 6 px on: three crossings where the rope makes one
+        ([(250, 100), (290, 161), (296, 158.5), (302, 161.5), (340, 230)], 3, 1),
+        # runs beside it and wavers onto it for 8 px: two crossings where the rope makes none
+        ([(150, 165), (290, 165), (294, 159), (302, 159), (306, 165), (450, 165)], 2, 0),
+        # a lens 100 px long and 30 px deep: the rope crosses twice
+        ([(200, 130), (250, 160.5), (300, 190), (350, 159.5), (400, 130)], 2, 2),
+        # two crossings 12 px apart, the lens 7 px deep (on average 0.35 widths): a rope can lie so
+        ([(200, 150), (290, 159), (297, 167), (304, 159), (400, 150)], 2, 2),
+    ],
+)
+def test_slivers_no_rope_makes_are_undone(points, crossings, left):
+    """A lens at most 1.5 rope widths long and on average under a quarter width deep is a trace's waver:
+    one of its stretches is made straight, which removes its two crossings; wider lenses are rope."""
+    polylines = _across(points)
+    scene = _scene(polylines)
+    assert len(scene.crossings) == crossings
+    got = _without_slivers(polylines, scene, 1.5, 0.25, _scene)
+    if left == crossings:
+        assert got is None and _slivers(scene, 1.5, 0.25) == []
+        return
+    lines, after = got
+    assert len(after.crossings) == left
+    assert len(_scene(lines).crossings) == left  # the scene returned is the lines' own
+    for before, now in zip(polylines, lines):  # the ends stay where they were
+        assert now[0].tolist() == before[0].tolist() and now[-1].tolist() == before[-1].tolist()
+
+
+def test_a_sliver_is_kept_where_undoing_it_would_remove_other_crossings():
+    """The straightened stretch must remove exactly the sliver's two crossings: when every try removes
+    others as well (or none), the sliver stays."""
+    polylines = _across([(150, 165), (290, 165), (294, 159), (302, 159), (306, 165), (450, 165)])
+    scene = _scene(polylines)
+    assert _without_slivers(polylines, scene, 1.5, 0.25, lambda q: _scene(polylines)) is None
 
 
 def test_untraced_rope_is_reported():
