@@ -204,6 +204,20 @@ def test_slivers_no_rope_makes_are_undone(points, crossings, left):
         assert now[0].tolist() == before[0].tolist() and now[-1].tolist() == before[-1].tolist()
 
 
+def test_a_sliver_of_a_rope_with_itself_is_undone():
+    """A rope that comes back beside itself after a wide turn and wavers 3 px across itself: both crossings
+    are of the same rope, on two stretches far apart along it."""
+    out = [(x, 160.0) for x in np.linspace(100, 400, 61)]
+    turn = [(400 + 40 * np.sin(a), 200 - 40 * np.cos(a)) for a in np.linspace(0.1, np.pi - 0.1, 20)]
+    back = [(390, 235.0), (310, 165.0), (306, 157.0), (298, 157.0), (294, 165.0), (120, 165.0)]
+    line = np.array([(x, y, 0.0) for x, y in out + turn + back])
+    line[61:, 2] = 1.0
+    scene = Scene.from_polylines([line], widths=[10.0])
+    assert len(scene.crossings) == 2
+    got = _without_slivers([line], scene, 1.5, 0.25, lambda q: Scene.from_polylines(q, widths=[10.0]))
+    assert got is not None and len(got[1].crossings) == 0
+
+
 def test_a_sliver_is_kept_where_undoing_it_would_remove_other_crossings():
     """The straightened stretch must remove exactly the sliver's two crossings: when every try removes
     others as well (or none), the sliver stays."""
