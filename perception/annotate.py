@@ -64,7 +64,7 @@ def annotate(
 ) -> np.ndarray:
     """The annotated picture (H', 2 W, 3) uint8 RGB of an image and what was recognised in it; a magenta ring
     marks each place where a tracing reading draws what its diagram cannot hold (``details["unexplained"]``,
-    ``details["untraced"]``: :mod:`perception.consistency`)."""
+    ``details["untraced"]``, ``details["eyes"]``: :mod:`perception.consistency`)."""
     import cv2
 
     if isinstance(result, Scene):
@@ -86,7 +86,7 @@ def annotate(
         grad = cv2.resize(grad, (w, h), interpolation=cv2.INTER_NEAREST)
     doubts = [] if isinstance(result, Scene) else [
         (tuple(int(round(v)) for v in centre), mark)
-        for key, mark in (("unexplained", "enclosed"), ("untraced", "untraced"))
+        for key, mark in (("unexplained", "enclosed"), ("untraced", "untraced"), ("eyes", "eye"))
         for centre in (result.details or {}).get(key, ())
     ]  # fmt: skip
     for panel in (img, grad):  # perception.consistency: a ring where the reading is in doubt

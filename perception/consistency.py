@@ -13,6 +13,10 @@ such a reading (:class:`robot.loop.VisionPerceiver`'s doubts).
 curls of a knot pulled tight, which the tracing passes straight through, so the reading misses their
 crossings.
 
+*Eyes passed by.* Holes of the rope map that no traced rope goes round (:func:`passed_eyes`): rope encloses
+that spot of the table, the reading does not; most often a loop the tracing skipped at a crossing, or a curl it
+passed along one side of.
+
 >>> import numpy as np
 >>> from perception.scene import Scene
 >>> up = np.array([[100.0, 200.0, 0.0], [150.0, 100.0, 0.0], [200.0, 200.0, 0.0]])   # a rope's A shape
@@ -32,11 +36,13 @@ from knotcore.diagram import Diagram
 from perception.scene import Scene
 
 __all__ = [
+    "MIN_EYE",
     "MIN_REGION",
     "MIN_UNTRACED",
     "Region",
     "bounded_regions",
     "enclosed_regions",
+    "passed_eyes",
     "unexplained_regions",
     "untraced_rope",
 ]
@@ -47,6 +53,9 @@ MIN_REGION = 4.0
 #: the least area, in squared rope widths, of a patch of untraced rope counted (the rope map's edges stand a
 #: little beyond the traced rope's drawn width everywhere; a tight curl that the tracing skipped leaves some 3.5)
 MIN_UNTRACED = 2.0
+#: the least area, in squared rope widths, of a hole of the rope map counted (the eye of a curl pulled tight
+#: is about one)
+MIN_EYE = 0.3
 
 
 @dataclass(frozen=True)
@@ -69,7 +78,7 @@ def enclosed_regions(scene: Scene, *, min_area: float = MIN_REGION) -> list[Regi
     canvas = _drawn(scene)
     h, w = canvas.shape
     regions = _patches(1 - canvas, min_area * _width(scene) ** 2)
-    return [r for r, (x, y, dx, dy) in regions if x > 0 and y > 0 and x + dx < w and y + dy < h]
+    return [r for r, box in regions if _inner(box, w, h)]
 
 
 def unexplained_regions(scene: Scene, *, min_area: float = MIN_REGION) -> list[Region]:
@@ -92,6 +101,50 @@ def untraced_rope(scene: Scene, rope: np.ndarray, *, min_area: float = MIN_UNTRA
     left = ((np.asarray(rope) > 0) & (covered == 0)).astype(np.uint8)
     edge = cv2.dilate(covered, np.ones((3, 3), np.uint8)) > covered  # the pixels just outside the covered rope
     return [r for r, _ in _patches(left, min_area * width**2, touching=edge)]
+
+
+def passed_eyes(scene: Scene, rope: np.ndarray, *, min_area: float = MIN_EYE) -> list[Region]:
+    """The holes of the rope mask ``rope`` ((H, W), nonzero on rope) that the scene's ropes, drawn at their
+    widths, do not go round: holes of at least ``min_area`` squared rope widths (the median width), touching no
+    image border, whose pixels lie mostly in a region of the drawing that touches the border or is far larger
+    than the hole (over four times its area and 20 squared widths: a traced loop round a whole knot does not
+    go round each eye in it), in rope the scene holds (a ring the reading dropped is not its eye). Largest first."""
+    import cv2
+
+    canvas = _drawn(scene)
+    if np.shape(rope) != canvas.shape:
+        raise ValueError(f"the rope mask must be the scene's image size {canvas.shape}, got {np.shape(rope)}")
+    width = _width(scene)
+    h, w = canvas.shape
+    on = (np.asarray(rope) > 0).astype(np.uint8)
+    n, label, stats, _ = cv2.connectedComponentsWithStats(1 - on, connectivity=4)
+    _, drawn, drawn_stats, _ = cv2.connectedComponentsWithStats(1 - canvas, connectivity=4)
+    _, pieces = cv2.connectedComponents(on, connectivity=8)
+    traced = set(np.unique(pieces[(canvas > 0) & (on > 0)]).tolist())  # the pieces of rope map the reading holds
+    out = []
+    for k in range(1, n):
+        x, y, dx, dy, area = (int(v) for v in stats[k])
+        if area < min_area * width**2 or not _inner((x, y, dx, dy), w, h):
+            continue
+        box = (slice(y - 1, y + dy + 1), slice(x - 1, x + dx + 1))  # the hole's rim: rope the reading holds?
+        rim = cv2.dilate((label[box] == k).astype(np.uint8), np.ones((3, 3), np.uint8)) & on[box]
+        if not traced.intersection(np.unique(pieces[box][rim > 0]).tolist()):
+            continue  # a hole in rope the reading dropped (a can's rim), not in its own
+        under = drawn[label == k]
+        under = under[under > 0]
+        if not len(under):
+            continue  # all under the drawn rope: too small to tell
+        j = int(np.bincount(under).argmax())
+        if not _inner(tuple(int(v) for v in drawn_stats[j, :4]), w, h) or drawn_stats[j, 4] > 4 * area + 20 * width**2:
+            ys, xs = np.nonzero(label == k)
+            out.append(Region(area, (float(xs.mean()), float(ys.mean()))))
+    return sorted(out, key=lambda r: -r.area)
+
+
+def _inner(box: tuple[int, int, int, int], w: int, h: int) -> bool:
+    """Whether a box ``(x, y, dx, dy)`` touches no border of a ``w`` x ``h`` image."""
+    x, y, dx, dy = box
+    return x > 0 and y > 0 and x + dx < w and y + dy < h
 
 
 def _width(scene: Scene) -> float:

@@ -29,10 +29,11 @@ followed through the image (docs/tracing.md has the details and the limits):
 
 An end that was never joined is kept as a free end, with a warning, and the rope's two end points are listed in
 the result's ``details["dangling"]`` (rope may go on unseen there: a robot looks again before it trusts the
-diagram). So are, in ``details["unexplained"]`` and ``details["untraced"]``, the centres of what the traced ropes
-draw but their diagram cannot hold (:mod:`perception.consistency`): a region of the table they enclose beyond
-those the diagram bounds (a crossing traced as two passages that touch and turn back), rope left untraced
-(the curls of a knot pulled tight). A map with no rope gives
+diagram). So are, in ``details["unexplained"]``, ``details["untraced"]`` and ``details["eyes"]``, the centres of
+what the traced ropes draw but their diagram cannot hold, or miss (:mod:`perception.consistency`): a region of
+the table they enclose beyond those the diagram bounds (a crossing traced as two passages that touch and turn
+back), rope left untraced (the curls of a knot pulled tight), a hole of the rope map they do not go round (a
+loop passed by). A map with no rope gives
 ``scene=None`` and a warning (an empty table). A caller that knows how many ropes are in view says so
 (``ropes``): a trace that finds another number is redone with :data:`RETRACE_SETTINGS`.
 """
@@ -48,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from knotcore.errors import KnotcoreError
-from perception.consistency import MIN_REGION, MIN_UNTRACED, unexplained_regions, untraced_rope
+from perception.consistency import MIN_EYE, MIN_REGION, MIN_UNTRACED, passed_eyes, unexplained_regions, untraced_rope
 from perception.decoder import DecodeResult
 from perception.encoding import canonical_order
 from perception.errors import PerceptionError
@@ -184,7 +185,9 @@ class TraceDecoder:
     of its stretches is made straight (:func:`_without_slivers`; ``max_sliver_length`` 0: none). ``min_region`` and
     ``min_untraced`` (squared rope widths) are the least regions of the table enclosed beyond what the diagram
     bounds, and of rope left untraced, that the result reports (:mod:`perception.consistency`;
-    ``details["unexplained"]`` and ``details["untraced"]``, with a warning each; 0: not checked).
+    ``details["unexplained"]`` and ``details["untraced"]``, with a warning each; 0: not checked); ``min_eye``
+    (squared rope widths) the least hole of the rope mask that no traced rope goes round that it reports
+    (``details["eyes"]``, a warning each; 0: not checked).
     """
 
     threshold: float = 0.5
@@ -219,6 +222,7 @@ class TraceDecoder:
     max_sliver_gap: float = 0.25
     min_region: float = MIN_REGION
     min_untraced: float = MIN_UNTRACED
+    min_eye: float = MIN_EYE
 
     def __call__(self, maps: RopeMaps, *, ropes: int | None = None) -> DecodeResult:
         """Decode one image's maps. ``ropes``, when the caller knows it (a robot knows what lies on its table),
@@ -406,13 +410,18 @@ class TraceDecoder:
             warnings.append(f"crossing {label}: the direction map hardly tells which passage is over; guessed")
         regions = unexplained_regions(scene, min_area=self.min_region) if self.min_region > 0 else []
         loose = untraced_rope(scene, mask, min_area=self.min_untraced) if self.min_untraced > 0 else []
+        eyes = passed_eyes(scene, mask, min_area=self.min_eye) if self.min_eye > 0 else []
         for r in regions:
             warnings.append(f"the traced rope encloses the table at {_fmt(r.centre)}, a region its diagram does not "
                             "bound: two passages meet there without a crossing")  # fmt: skip
         for r in loose:
             warnings.append(f"rope at {_fmt(r.centre)} ({r.area} px) lies on no traced rope")
+        for r in eyes:
+            warnings.append(f"the rope map encloses the table at {_fmt(r.centre)} ({r.area} px), but no traced rope "
+                            "goes round it: a loop the trace passed by")  # fmt: skip
         details["unexplained"] = tuple(r.centre for r in regions)
         details["untraced"] = tuple(r.centre for r in loose)
+        details["eyes"] = tuple(r.centre for r in eyes)
         return DecodeResult(scene, tuple(warnings), details=details)
 
     # ------------------------------------------------------------------ tracing

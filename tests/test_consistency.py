@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from knotcore.notation import parse
-from perception.consistency import Region, bounded_regions, enclosed_regions, unexplained_regions, untraced_rope
+from perception.consistency import (
+    Region,
+    bounded_regions,
+    enclosed_regions,
+    passed_eyes,
+    unexplained_regions,
+    untraced_rope,
+)
 from perception.scene import Scene
 
 
@@ -67,6 +74,60 @@ def test_an_untraced_rope_mask_of_another_size_is_refused():
     with pytest.raises(ValueError, match="image size"):
         untraced_rope(scene, np.zeros((100, 100), bool))
     assert untraced_rope(scene, np.zeros((320, 640), bool)) == []
+
+
+def _mask(polyline: np.ndarray, width: int = 10) -> np.ndarray:
+    """The rope mask of a polyline drawn ``width`` px wide on a 640 x 320 image."""
+    import cv2
+
+    mask = np.zeros((320, 640), np.uint8)
+    cv2.polylines(mask, [np.round(polyline[:, :2]).astype(np.int32)], False, 1, width)
+    return mask
+
+
+def test_an_eye_no_trace_goes_round_is_reported():
+    """The rope map of a curl has a hole (its eye); a reading whose rope runs straight past it does not go round
+    it, the curl's own reading does."""
+    curl = _loop()
+    mask = _mask(curl)
+    straight = Scene.from_polylines([curl[[0, -1]]], widths=[10.0])  # from the curl's start to its end
+    found = passed_eyes(straight, mask)
+    assert len(found) == 1
+    assert found[0].centre == pytest.approx((300.0, 170.0), abs=15.0)
+    assert found[0].area > 1000  # the eye: the curl's 2 x 80 px loop less the rope
+    assert passed_eyes(Scene.from_polylines([curl], widths=[10.0]), mask) == []
+    assert passed_eyes(straight, mask, min_area=found[0].area / 100 + 1) == []  # smaller than asked for
+    with pytest.raises(ValueError, match="image size"):
+        passed_eyes(straight, mask[:100])
+
+
+def test_a_hole_in_rope_the_reading_does_not_hold_is_not_its_eye():
+    """A ring of rope map apart from the traced rope (a can's rim the reading dropped) has a hole, not an eye."""
+    import cv2
+
+    line = np.array([[100.0, 250.0, 0.0], [500.0, 250.0, 0.0]])
+    mask = _mask(line)
+    cv2.circle(mask, (300, 100), 30, 1, 10)
+    assert passed_eyes(Scene.from_polylines([line], widths=[10.0]), mask) == []
+
+
+def test_the_tracer_reports_an_eye_it_passed_by():
+    """A small curl's loop cut out as a waver (``min_loop`` set above its length): the eye is left, reported."""
+    from perception.rope_maps import RopeMaps
+    from perception.tracer import TraceDecoder
+
+    curl = _loop(10.0, 24.0)
+    truth = Scene.from_polylines([curl], widths=[10.0])
+    mask = _mask(curl).astype(np.float32)
+    maps = RopeMaps.from_truth(truth, mask, np.zeros_like(mask), np.zeros_like(mask))
+    read = TraceDecoder()(maps)
+    assert len(read.scene.crossings) == 1 and read.details["eyes"] == ()
+    cut = TraceDecoder(min_loop=15.0)(maps)
+    assert len(cut.scene.crossings) == 0
+    assert len(cut.details["eyes"]) == 1
+    assert cut.details["eyes"][0] == pytest.approx((300.0, 169.0), abs=5.0)
+    assert any("no traced rope goes round it" in w for w in cut.warnings)
+    assert TraceDecoder(min_loop=15.0, min_eye=0)(maps).details["eyes"] == ()  # not checked
 
 
 def test_the_annotated_picture_rings_the_doubts():
