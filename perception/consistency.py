@@ -115,30 +115,43 @@ def passed_eyes(scene: Scene, rope: np.ndarray, *, min_area: float = MIN_EYE) ->
     if np.shape(rope) != canvas.shape:
         raise ValueError(f"the rope mask must be the scene's image size {canvas.shape}, got {np.shape(rope)}")
     width = _width(scene)
-    h, w = canvas.shape
     on = (np.asarray(rope) > 0).astype(np.uint8)
-    n, label, stats, _ = cv2.connectedComponentsWithStats(1 - on, connectivity=4)
-    _, drawn, drawn_stats, _ = cv2.connectedComponentsWithStats(1 - canvas, connectivity=4)
+    # the holes: the inner contours of the rope mask (quicker than labelling the table round it)
+    contours, hierarchy = cv2.findContours(on, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+    holes = [c for c, (_, _, _, parent) in zip(contours, hierarchy[0] if hierarchy is not None else ()) if parent >= 0]
+    least = max(min_area * width**2, 1.0)
+    holes = [c for c in holes if cv2.contourArea(c) >= 0.5 * least]  # (the contour runs on the rope round it)
+    if not holes:
+        return []
+    n, drawn = cv2.connectedComponents(1 - canvas, connectivity=4)
+    drawn_area, drawn_border = np.bincount(drawn.ravel(), minlength=n), _at_border(drawn)
     _, pieces = cv2.connectedComponents(on, connectivity=8)
-    traced = set(np.unique(pieces[(canvas > 0) & (on > 0)]).tolist())  # the pieces of rope map the reading holds
+    traced = np.zeros(int(pieces.max()) + 1, bool)
+    traced[pieces[(canvas > 0) & (on > 0)]] = True  # the pieces of rope map the reading holds
     out = []
-    for k in range(1, n):
-        x, y, dx, dy, area = (int(v) for v in stats[k])
-        if area < min_area * width**2 or not _inner((x, y, dx, dy), w, h):
+    for c in holes:
+        x, y, dx, dy = cv2.boundingRect(c)
+        inside = np.zeros((dy, dx), np.uint8)
+        cv2.drawContours(inside, [c - np.array([x, y])], -1, 1, -1)
+        hole = (inside > 0) & (on[y : y + dy, x : x + dx] == 0)
+        area = int(hole.sum())
+        px, py = (int(v) for v in c[0, 0])
+        if area < least or not traced[pieces[py, px]]:  # (a hole in rope the reading dropped: a can's rim)
             continue
-        box = (slice(y - 1, y + dy + 1), slice(x - 1, x + dx + 1))  # the hole's rim: rope the reading holds?
-        rim = cv2.dilate((label[box] == k).astype(np.uint8), np.ones((3, 3), np.uint8)) & on[box]
-        if not traced.intersection(np.unique(pieces[box][rim > 0]).tolist()):
-            continue  # a hole in rope the reading dropped (a can's rim), not in its own
-        under = drawn[label == k]
+        under = drawn[y : y + dy, x : x + dx][hole]
         under = under[under > 0]
         if not len(under):
             continue  # all under the drawn rope: too small to tell
         j = int(np.bincount(under).argmax())
-        if not _inner(tuple(int(v) for v in drawn_stats[j, :4]), w, h) or drawn_stats[j, 4] > 4 * area + 20 * width**2:
-            ys, xs = np.nonzero(label == k)
-            out.append(Region(area, (float(xs.mean()), float(ys.mean()))))
+        if j in drawn_border or drawn_area[j] > 4 * area + 20 * width**2:
+            ys, xs = np.nonzero(hole)
+            out.append(Region(area, (float(xs.mean() + x), float(ys.mean() + y))))
     return sorted(out, key=lambda r: -r.area)
+
+
+def _at_border(label: np.ndarray) -> set[int]:
+    """The labels of a label image found on its border."""
+    return set(np.unique(np.concatenate([label[0], label[-1], label[:, 0], label[:, -1]])).tolist())
 
 
 def _inner(box: tuple[int, int, int, int], w: int, h: int) -> bool:
