@@ -382,17 +382,18 @@ class TraceDecoder:
         for q in polylines:  # pixel-grid coordinates make exact degeneracies likely (knotcore.curve), and
             q[:, :2] += rng.uniform(-1e-6, 1e-6, size=(len(q), 2))  # equal heights would be refused
             q[:, 2] += rng.uniform(-1e-3, 1e-3, size=len(q))
+
+        def make(lines: list[np.ndarray]) -> Scene:  # the scene of traced polylines
+            return Scene.from_polylines(lines, widths=widths, image_size=(w, h), source="tracer")
+
         try:
-            scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+            scene = make(polylines)
             cut = _without_kinks(polylines, scene, self.min_loop) if self.min_loop > 0 else None
             if cut is not None:  # loops shorter than a rope can make: the trace wavered at a sharp crossing
                 polylines = cut
-                scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+                scene = make(polylines)
             if self.max_sliver_length > 0:  # lenses no rope makes: the trace wavered across a rope beside it
-                undone = _without_slivers(
-                    polylines, scene, self.max_sliver_length, self.max_sliver_gap,
-                    lambda q: Scene.from_polylines(q, widths=widths, image_size=(w, h), source="tracer"),
-                )  # fmt: skip
+                undone = _without_slivers(polylines, scene, self.max_sliver_length, self.max_sliver_gap, make)
                 if undone is not None:
                     polylines, scene = undone
             # second pass: each crossing decided by the direction map over the whole spot where the two
@@ -400,7 +401,7 @@ class TraceDecoder:
             votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
             if any(v < 0 for v in votes.values()):
                 polylines = _set_heights(polylines, scene, votes)
-                scene = Scene.from_polylines(polylines, widths=widths, image_size=(w, h), source="tracer")
+                scene = make(polylines)
                 votes = {label: _vote(field, d, c, scene) for label, c in scene.crossings.items()}
         except KnotcoreError as e:
             return DecodeResult(None, (*warnings, f"the traced ropes do not make a diagram: {e}"), details=details)
@@ -833,6 +834,8 @@ def _without_kinks(polylines: list[np.ndarray], scene: Scene, min_loop: float) -
 def _lens(scene: Scene, k1: int, s1: tuple[float, float], k2: int, s2: tuple[float, float]) -> tuple[float, float]:
     """The longer of two stretches of rope between the same two crossings (px), and the mean gap between them
     (the area of the lens they bound over that length, px)."""
+    import cv2
+
     from perception.scene import arc_lengths
 
     def stretch(k: int, a: float, b: float) -> np.ndarray:
@@ -844,9 +847,7 @@ def _lens(scene: Scene, k1: int, s1: tuple[float, float], k2: int, s2: tuple[flo
     a, b = stretch(k1, *s1), stretch(k2, *s2)
     if math.hypot(*(b[0] - a[0])) > math.hypot(*(b[-1] - a[0])):
         b = b[::-1]
-    ring = np.vstack([a, b[::-1]])
-    x, y = ring[:, 0], ring[:, 1]
-    area = 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
+    area = cv2.contourArea(np.vstack([a, b[::-1]]).astype(np.float32))  # the lens's polygon
     longer = max(s1[1] - s1[0], s2[1] - s2[0])
     return longer, area / max(longer, 1e-9)
 
