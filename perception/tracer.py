@@ -58,6 +58,13 @@ from perception.scene import Scene
 
 __all__ = ["TraceDecoder", "Start", "find_starts", "RETRACE_SETTINGS", "check_rope_count"]
 
+_Point = tuple[float, float] | np.ndarray  # a point (x, y) in px
+
+#: the ways out of an under-passage that :meth:`TraceDecoder._jump` tries, degrees either side of the heading
+_JUMP_ANGLES = np.radians(np.arange(-35.0, 36.0, 5.0))
+_JUMP_COS = np.array([math.cos(a) for a in _JUMP_ANGLES])
+_JUMP_SIN = np.array([math.sin(a) for a in _JUMP_ANGLES])
+
 
 @dataclass(frozen=True)
 class Start:
@@ -535,72 +542,79 @@ class TraceDecoder:
 
         With ``traced`` (a direction map of rope already traced, third channel 1 where drawn), the trace
         also stops, loose, once it runs along traced rope for three steps: no rope is traced twice. With
-        ``ring`` (a trace from the middle of some rope) it stops where it comes back to ``p``: a ring."""
-        pts = [p.copy()]
+        ``ring`` (a trace from the middle of some rope) it stops where it comes back to ``p``: a ring.
+        (The steps are worked in plain floats, not numpy pairs: this loop is most of the decoder's time.)"""
+        px, py, hx, hy = float(p[0]), float(p[1]), float(heading[0]), float(heading[1])
+        pts: list[tuple[float, float]] = [(px, py)]
         along = 0
         mine = _Visited(max(2.0, 0.4 * f.local_width(p)))  # where this trace has been, and its direction
         cos_along = math.cos(2 * math.radians(self.turn_limit))
         apart = max(3, int(2.0 * f.local_width(p) / self.step))  # steps between two passes through a spot
-        origin = p.copy()
+        origin = (px, py)
         gap, length, cos_limit = 0.0, 0.0, math.cos(math.radians(self.turn_limit))
         cos_bend = math.cos(math.radians(self.bend_limit))
         last_on, omega = 0, 0.0  # omega: the recent turn per step (radians), kept up where the map is not read
+        step, w, h, cells, fux, fuy, overlap = self.step, f.w, f.h, f.cells, f.ux, f.uy, f.overlap
+        reach_start, round_trip = 2 * self.end_radius, 2 * math.pi * self.end_radius
         while length < self.max_length:
-            u = f.dir_at(p)
+            x, y = round(px), round(py)
             steered = False
-            if u is not None:
-                if u @ heading < 0:
-                    u = -u
-                if u @ heading >= cos_limit:
-                    new = heading + u
-                    new /= math.hypot(*new)
-                    turn = math.atan2(heading[0] * new[1] - heading[1] * new[0], heading @ new)
-                    omega = 0.7 * omega + 0.3 * turn
-                    heading, steered = new, True
-                elif u @ heading >= cos_bend and not (f.near_overlap(p) or f.wide(p, heading)):  # a sharp bend
-                    turn = math.atan2(heading[0] * u[1] - heading[1] * u[0], heading @ u)
-                    omega = 0.7 * omega + 0.3 * turn
-                    heading, steered = u, True
+            if 0 <= x < w and 0 <= y < h and cells[y * w + x]:  # the direction map, read on the mask only
+                ux, uy = float(fux[y, x]), float(fuy[y, x])
+                dot = ux * hx + uy * hy
+                if dot < 0:
+                    ux, uy, dot = -ux, -uy, -dot
+                if dot >= cos_limit:
+                    nx, ny = hx + ux, hy + uy
+                    n = math.hypot(nx, ny)
+                    nx, ny = nx / n, ny / n
+                    omega = 0.7 * omega + 0.3 * math.atan2(hx * ny - hy * nx, hx * nx + hy * ny)
+                    hx, hy, steered = nx, ny, True
+                elif dot >= cos_bend and not (
+                    f.near_overlap(np.array([px, py])) or f.wide(np.array([px, py]), np.array([hx, hy]))
+                ):  # a sharp bend
+                    omega = 0.7 * omega + 0.3 * math.atan2(hx * uy - hy * ux, dot)
+                    hx, hy, steered = ux, uy, True
                 else:  # the map shows another passage on top: jump to where this one comes out
-                    jump = self._jump(f, p, heading, u, omega, cos_limit)
+                    jump = self._jump(f, np.array([px, py]), np.array([hx, hy]), np.array([ux, uy]), omega, cos_limit)
                     if jump is not None:
-                        q, heading = jump
-                        n_sub = max(1, int(math.hypot(*(q - p)) // self.step))
-                        for t in np.linspace(0.0, 1.0, n_sub + 1)[1:]:
-                            pts.append(p + t * (q - p))
-                        length += math.hypot(*(q - p))
-                        p = q
+                        (qx, qy), (hx, hy) = (float(v) for v in jump[0]), (float(v) for v in jump[1])
+                        dist = math.hypot(qx - px, qy - py)
+                        for t in np.linspace(0.0, 1.0, max(1, int(dist // step)) + 1)[1:].tolist():
+                            pts.append((px + t * (qx - px), py + t * (qy - py)))
+                        length += dist
+                        px, py = qx, qy
                         last_on = len(pts)
                         continue
             if not steered:  # off the mask, or no way out found: go on along the same curve
                 omega *= 0.95
                 c, sn = math.cos(omega), math.sin(omega)
-                heading = np.array([c * heading[0] - sn * heading[1], sn * heading[0] + c * heading[1]])
-            p = p + self.step * heading
-            length += self.step
-            if not f.inside(p):
-                pts.append(f.clip(p))
+                hx, hy = c * hx - sn * hy, sn * hx + c * hy
+            px, py = px + step * hx, py + step * hy
+            length += step
+            if not (0.0 <= px <= w - 1 and 0.0 <= py <= h - 1):
+                pts.append((min(max(px, 0.0), w - 1.0), min(max(py, 0.0), h - 1.0)))
                 return np.array(pts), self._nearest(starts, pts[-1], origin, used, border=True)
-            if f.on(p):
+            x, y = round(px), round(py)
+            if cells[y * w + x]:
                 gap = 0.0
-                if steered and not f.over(p):
-                    p = f.centre(p, heading)
-                pts.append(p.copy())
+                if steered and not overlap[y, x]:
+                    px, py = f.centre(px, py, hx, hy)
+                    x, y = round(px), round(py)
+                pts.append((px, py))
                 last_on = len(pts)
             else:
-                gap += self.step
-                pts.append(p.copy())
+                gap += step
+                pts.append((px, py))
                 if gap > self.max_gap:
                     return np.array(pts[:last_on], float).reshape(-1, 2), None
             # never run along rope traced before, by another trace or (a loop gone round twice) this one
-            c2, s2 = heading[0] * heading[0] - heading[1] * heading[1], 2.0 * heading[0] * heading[1]
-            lag = 6
-            if len(pts) > lag:
-                mine.add(pts[-lag - 1], c2, s2)
-            ij = f._ij(p)
-            t = traced[ij] if traced is not None and ij is not None else None
+            c2, s2 = hx * hx - hy * hy, 2.0 * hx * hy
+            if len(pts) > 6:  # (where it was six steps ago: the last few steps are not "before")
+                mine.add(pts[-7], c2, s2)
+            t = traced[y, x] if traced is not None and 0 <= x < w and 0 <= y < h else None
             before = t is not None and t[2] > 0 and t[0] * c2 + t[1] * s2 > cos_along
-            if before or mine.along(p, c2, s2, cos_along):
+            if before or mine.along((px, py), c2, s2, cos_along):
                 along += 1
             else:
                 along = 0
@@ -609,16 +623,16 @@ class TraceDecoder:
             # nor pass a third time through one spot (a rope crosses a place at most twice): a trace going
             # round and round, off by a little each time (the rim of a can, the stripes of a book), is cut
             # back to where it came round the first time
-            passes = mine.enter(p, len(pts) - 1, apart)
+            passes = mine.enter((px, py), len(pts) - 1, apart)
             if len(passes) >= 3:
                 return np.array(pts[: max(1, passes[1])], float).reshape(-1, 2), None
-            if ring and length >= 2 * math.pi * self.end_radius and math.hypot(*(p - origin)) <= self.end_radius:
-                pts.append(origin.copy())
+            if ring and length >= round_trip and math.hypot(px - origin[0], py - origin[1]) <= self.end_radius:
+                pts.append(origin)
                 return np.array(pts), None
-            if length > 2 * self.end_radius:
-                hit = self._nearest(starts, p, origin, used)
+            if length > reach_start:
+                hit = self._nearest(starts, (px, py), origin, used)
                 if hit is not None:
-                    pts.append(np.array(starts[hit].point, float))
+                    pts.append((float(starts[hit].point[0]), float(starts[hit].point[1])))
                     return np.array(pts), hit
         return np.array(pts[:last_on], float).reshape(-1, 2), None
 
@@ -628,19 +642,23 @@ class TraceDecoder:
         ray near ``heading``: the way out of an under-passage."""
         reach = 2.5 * f.local_width(p) + 12.0
         bend = omega / self.step  # expected turn per px
-        angles = np.radians(np.arange(-35.0, 36.0, 5.0))
-        for dist in np.arange(self.step, reach + 1e-9, self.step):
-            expect = bend * dist * 0.5
-            for a in sorted(angles, key=lambda a: abs(a - expect)):
-                c, sn = math.cos(a), math.sin(a)
-                r = np.array([c * heading[0] - sn * heading[1], sn * heading[0] + c * heading[1]])
-                q = p + dist * r
-                u = f.dir_at(q)
-                if u is None:
-                    continue
-                if abs(u @ r) >= cos_limit and abs(u @ over) < cos_limit:
-                    return q, (u if u @ r >= 0 else -u)
-        return None
+        dists = np.arange(self.step, reach + 1e-9, self.step)
+        # every ray at once: per distance (rows, nearest first) the angles nearest the expected turn first
+        order = np.argsort(np.abs(_JUMP_ANGLES[None, :] - (bend * dists * 0.5)[:, None]), axis=1, kind="stable")
+        rx = (_JUMP_COS * heading[0] - _JUMP_SIN * heading[1])[order]
+        ry = (_JUMP_SIN * heading[0] + _JUMP_COS * heading[1])[order]
+        qx, qy = p[0] + dists[:, None] * rx, p[1] + dists[:, None] * ry
+        x, y = np.rint(qx), np.rint(qy)
+        inb = (x >= 0) & (x < f.w) & (y >= 0) & (y < f.h)
+        yi, xi = np.where(inb, y, 0).astype(np.intp), np.where(inb, x, 0).astype(np.intp)
+        ux, uy = f.ux[yi, xi], f.uy[yi, xi]
+        along = ux * rx + uy * ry
+        ok = inb & f.mask[yi, xi] & (np.abs(along) >= cos_limit) & (np.abs(ux * over[0] + uy * over[1]) < cos_limit)
+        if not ok.any():
+            return None
+        i, j = np.unravel_index(int(np.argmax(ok)), ok.shape)
+        u = np.array([ux[i, j], uy[i, j]])
+        return np.array([qx[i, j], qy[i, j]]), (u if along[i, j] >= 0 else -u)
 
     def _splice_loops(self, pieces: list[_Piece], f: _Field) -> list[_Piece]:
         """The pieces with each skipped loop put back into the trace it was skipped from.
@@ -760,7 +778,7 @@ class TraceDecoder:
         return any(s.kind in kinds and math.hypot(s.point[0] - p[0], s.point[1] - p[1]) <= 2 * self.end_radius
                    for s in starts for p in (pts[0], pts[-1]))  # fmt: skip
 
-    def _nearest(self, starts: list[Start], p: np.ndarray, origin: np.ndarray, used: list[bool], border: bool = False
+    def _nearest(self, starts: list[Start], p: _Point, origin: _Point, used: list[bool], border: bool = False
                  ) -> int | None:  # fmt: skip
         best, best_d = None, self.end_radius * (2.0 if border else 1.0)
         for j, s in enumerate(starts):
@@ -988,7 +1006,7 @@ class _Visited:
         self.passes: dict[tuple[int, int], list[int]] = {}  # cell: the first step of each pass through it
         self.last: dict[tuple[int, int], int] = {}  # cell: the latest step in it
 
-    def enter(self, p: np.ndarray, step: int, apart: int) -> list[int]:
+    def enter(self, p: _Point, step: int, apart: int) -> list[int]:
         """Record that the trace is at ``p`` at ``step``; a visit more than ``apart`` steps after the latest
         one in the cell is a new pass. Returns the first step of every pass through the cell so far."""
         key = int(p[0] // self.cell), int(p[1] // self.cell)
@@ -998,10 +1016,10 @@ class _Visited:
         self.last[key] = step
         return passes
 
-    def add(self, p: np.ndarray, c2: float, s2: float) -> None:
+    def add(self, p: _Point, c2: float, s2: float) -> None:
         self.seen[int(p[0] // self.cell), int(p[1] // self.cell)] = (c2, s2)
 
-    def along(self, p: np.ndarray, c2: float, s2: float, cos_limit: float) -> bool:
+    def along(self, p: _Point, c2: float, s2: float, cos_limit: float) -> bool:
         """Whether the trace passed next to ``p`` before, running the same way (either sense)."""
         i, j = int(p[0] // self.cell), int(p[1] // self.cell)
         for di in (-1, 0, 1):
@@ -1108,12 +1126,7 @@ class _Field:
         self.mask, self.ux, self.uy, self.overlap, self.near = mask, ux, uy, overlap, near
         self.h, self.w = mask.shape
         self.dist = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, 3)
-
-    def inside(self, p: np.ndarray) -> bool:
-        return 0.0 <= p[0] <= self.w - 1 and 0.0 <= p[1] <= self.h - 1
-
-    def clip(self, p: np.ndarray) -> np.ndarray:
-        return np.array([min(max(p[0], 0.0), self.w - 1.0), min(max(p[1], 0.0), self.h - 1.0)])
+        self.cells = mask.astype(np.uint8).tobytes()  # the mask row by row: a byte is read faster than an array
 
     def _ij(self, p: np.ndarray) -> tuple[int, int] | None:
         x, y = round(float(p[0])), round(float(p[1]))  # Python's round of a float: numpy's, and much quicker
@@ -1124,10 +1137,6 @@ class _Field:
     def on(self, p: np.ndarray) -> bool:
         ij = self._ij(p)
         return ij is not None and bool(self.mask[ij])
-
-    def over(self, p: np.ndarray) -> bool:
-        ij = self._ij(p)
-        return ij is not None and bool(self.overlap[ij])
 
     def near_overlap(self, p: np.ndarray) -> bool:
         ij = self._ij(p)
@@ -1157,27 +1166,31 @@ class _Field:
             return None
         return np.array([self.ux[ij], self.uy[ij]])
 
-    def centre(self, p: np.ndarray, heading: np.ndarray, reach: int = 12, limit: float = 1.5) -> np.ndarray:
-        """``p`` moved (at most ``limit`` px) toward the middle of the mask along the normal to ``heading``."""
-        px, py, nx, ny = float(p[0]), float(p[1]), -float(heading[1]), float(heading[0])
-        mask, w, h = self.mask, self.w, self.h
-
-        def on(k: int) -> bool:
-            x, y = round(px + k * nx), round(py + k * ny)
-            return 0 <= x < w and 0 <= y < h and bool(mask[y, x])
-
-        if not on(0):
-            return p
-        lo = 0
-        while lo > -reach and on(lo - 1):
+    def centre(self, px: float, py: float, hx: float, hy: float, reach: int = 12, limit: float = 1.5
+               ) -> tuple[float, float]:  # fmt: skip
+        """The point (px, py) moved (at most ``limit`` px) toward the middle of the mask along the normal to
+        the heading (hx, hy)."""
+        nx, ny = -hy, hx
+        cells, w, h = self.cells, self.w, self.h
+        x, y = round(px), round(py)
+        if not (0 <= x < w and 0 <= y < h and cells[y * w + x]):
+            return px, py
+        lo = 0  # the run of mask on either side of the point, in px along the normal
+        while lo > -reach:
+            x, y = round(px + (lo - 1) * nx), round(py + (lo - 1) * ny)
+            if not (0 <= x < w and 0 <= y < h and cells[y * w + x]):
+                break
             lo -= 1
         hi = 0
-        while hi < reach and on(hi + 1):
+        while hi < reach:
+            x, y = round(px + (hi + 1) * nx), round(py + (hi + 1) * ny)
+            if not (0 <= x < w and 0 <= y < h and cells[y * w + x]):
+                break
             hi += 1
         if lo == -reach or hi == reach:  # wider than the reach: a crossing or a blob, leave it
-            return p
-        shift = 0.5 * (lo + hi)
-        return p + max(-limit, min(limit, shift)) * np.array([nx, ny])
+            return px, py
+        shift = max(-limit, min(limit, 0.5 * (lo + hi)))
+        return px + shift * nx, py + shift * ny
 
     def local_width(self, p: np.ndarray, back: float = 6.0) -> float:
         """Twice the largest distance to the background near ``p``: the rope's width there."""
