@@ -56,6 +56,7 @@ __all__ = [
     "ranked_moves",
     "pull_crossings",
     "doubtful_pull",
+    "OVER_FALLBACK_DOUBT",
     "pull_doubt",
     "view_recovery",
     "view_recoveries",
@@ -119,6 +120,12 @@ SURE_KEPT_MIN = 0.5
 #: in session 9's episodes pulls of such loops made progress 4 times in 16, but the fallback pulls they would
 #: give way to removed fewer crossings still (docs/untangling.md)
 LONG_LOOP_PX = math.inf
+#: ... and a polyline-fallback pull of an end that passes *over* at its crossing (the ring met other rope: a
+#: crowded crossing, where the tip carry found no clear way either) counts this doubtful: in the step logs of
+#: sessions 20-24 (from 3 or more true crossings) such pulls added crossings, +0.31 a pull with vision (48 pulls,
+#: 20 of them adding) and -0.10 with the oracle (71, 22 adding), against -0.67 and -0.59 for the fallback pull of
+#: an end that passes under and -0.7 for an R1 pulled tight. 1 ranks it with the other doubtful moves
+OVER_FALLBACK_DOUBT = 2
 #: a grasp variant's pull is this many times the construction's own (:func:`grasp_variants`): a loop pulled
 #: tight that stays a small kink, or an end drawn back short of its crossing, often goes with more pull
 VARIANT_PULL = 1.5
@@ -575,11 +582,16 @@ def doubtful_pull(scene: Scene, move: Any, gplan: GraspPlan) -> bool:
 def pull_doubt(scene: Scene, move: Any, gplan: GraspPlan, kept: float) -> int:
     """How little a grasp can be trusted to make progress, for :data:`PREFER_SURE`: 0 for a sure construction
     (:func:`doubtful_pull`) that keeps at least :data:`SURE_KEPT_MIN` of its pull, 2 for an R1 pulled tight whose
-    loop is longer than :data:`LONG_LOOP_PX`, 1 for every other grasp."""
+    loop is longer than :data:`LONG_LOOP_PX`, :data:`OVER_FALLBACK_DOUBT` for a polyline-fallback pull of an end
+    that passes over at its crossing, 1 for every other grasp."""
     if move.kind is MoveKind.R1 and gplan.rule is GraspRule.R1_TIGHTEN:
         crossing = scene.crossings[move.crossings[0]]
         if abs(crossing.over.arc_length - crossing.under.arc_length) > LONG_LOOP_PX:
             return 2
+    if move.kind is MoveKind.END and move.end is not None and gplan.rule is GraspRule.POLYLINE_FALLBACK:
+        strand, side = move.end
+        if end_passage(scene, strand, side, move.crossings[0]) is scene.crossings[move.crossings[0]].over:
+            return OVER_FALLBACK_DOUBT
     return int(doubtful_pull(scene, move, gplan) or kept < SURE_KEPT_MIN)
 
 

@@ -362,6 +362,23 @@ def test_a_sure_pull_cut_short_is_doubtful_and_a_long_tightening_more_so(monkeyp
     assert pull_doubt(scene, r1, tight, 1.0) == 2
 
 
+def test_a_fallback_pull_of_an_end_that_passes_over_is_the_most_doubtful(monkeypatch):
+    from robot.choice import pull_doubt
+    from robot.grasp import GraspRule
+
+    under, gplan = _end_plan([[200, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]])
+    over, ring = _end_plan([[200, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]])
+    head = [m for m in find_moves(under.diagram, ["END"]) if m.end == (0, "head")][0]
+    over_head = [m for m in find_moves(over.diagram, ["END"]) if m.end == (0, "head")][0]
+    fallback_under = replace(gplan, rule=GraspRule.POLYLINE_FALLBACK)
+    fallback_over = replace(ring, rule=GraspRule.POLYLINE_FALLBACK)
+    assert pull_doubt(under, head, fallback_under, 1.0) == 1
+    assert pull_doubt(over, over_head, fallback_over, 1.0) == choice.OVER_FALLBACK_DOUBT == 2
+    assert pull_doubt(over, over_head, ring, 1.0) == 1  # the seed's ring pull of the same end: doubtful only
+    monkeypatch.setattr(choice, "OVER_FALLBACK_DOUBT", 1)
+    assert pull_doubt(over, over_head, fallback_over, 1.0) == 1
+
+
 def test_a_candidate_says_why_it_ranked_where_it_did():
     from moves.abstract import AbstractMove
 
