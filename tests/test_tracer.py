@@ -592,3 +592,16 @@ def test_the_pipeline_passes_the_rope_count_it_is_told():
     pipe.ropes_in_view = 1
     result = pipe(p.image)
     assert _same(result, p.scene) and "retrace" in result.details
+
+
+def test_a_trace_point_is_moved_toward_the_middle_of_the_rope_at_most_a_little():
+    mask = np.zeros((40, 60), bool)
+    mask[10:21, :] = True  # a band 11 px wide, its middle at y = 15
+    mask[25:40, 0:30] = True  # and a blob wider than the reach (12 px either side) below it
+    zeros = np.zeros(mask.shape)
+    field = _Field(mask, zeros, zeros, np.zeros(mask.shape, bool), np.zeros(mask.shape, bool))
+    assert field.centre(20.0, 15.0, 1.0, 0.0) == (20.0, 15.0)  # in the middle: stays
+    assert field.centre(20.0, 14.0, 1.0, 0.0) == (20.0, 15.0)  # a pixel off: moved there (the normal is +y)
+    assert field.centre(20.0, 19.0, -1.0, 0.0) == (20.0, 17.5)  # heading back: toward the middle, 1.5 px at most
+    assert field.centre(20.0, 5.0, 1.0, 0.0) == (20.0, 5.0)  # off the mask: left
+    assert field.centre(10.0, 30.0, 0.0, 1.0) == (10.0, 30.0)  # in a blob wider than the reach: left
