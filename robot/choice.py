@@ -124,7 +124,9 @@ LONG_LOOP_PX = math.inf
 #: crowded crossing, where the tip carry found no clear way either) counts this doubtful: in the step logs of
 #: sessions 20-24 (from 3 or more true crossings) such pulls added crossings, +0.31 a pull with vision (48 pulls,
 #: 20 of them adding) and -0.10 with the oracle (71, 22 adding), against -0.67 and -0.59 for the fallback pull of
-#: an end that passes under and -0.7 for an R1 pulled tight. 1 ranks it with the other doubtful moves
+#: an end that passes under and -0.7 for an R1 pulled tight. With 2, the oracle loop untangled 34 of 36 tangles of
+#: 1-6 crossings against 33, vision at 4-6 crossings 10 of 18 against 9 (session 25, docs/untangling.md). 1 ranks
+#: it with the other doubtful moves
 OVER_FALLBACK_DOUBT = 2
 #: a grasp variant's pull is this many times the construction's own (:func:`grasp_variants`): a loop pulled
 #: tight that stays a small kink, or an end drawn back short of its crossing, often goes with more pull
@@ -145,7 +147,8 @@ class Candidate:
     an end pull's path crosses (:func:`pull_crossings`); ``failures`` how often the same move made no
     progress from the same diagram earlier in the episode (:func:`ranked_moves`' ``failed``); ``doubt`` how
     little its grasp can be trusted to make progress (:func:`pull_doubt`: 0 sure, 1 doubtful, 2 a long
-    tightening); ``variant`` names a grasp other than the move's own (:func:`grasp_variants`), empty for its own."""
+    tightening or the fallback pull of an end that passes over); ``variant`` names a grasp other than the move's
+    own (:func:`grasp_variants`), empty for its own."""
 
     move: AbstractMove
     plan_cost: float
