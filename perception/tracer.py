@@ -555,7 +555,7 @@ class TraceDecoder:
         cos_bend = math.cos(math.radians(self.bend_limit))
         last_on, omega = 0, 0.0  # omega: the recent turn per step (radians), kept up where the map is not read
         step, w, h, cells, fux, fuy, overlap = self.step, f.w, f.h, f.cells, f.ux, f.uy, f.overlap
-        reach_start, round_trip = 2 * self.end_radius, 2 * math.pi * self.end_radius
+        to_start, round_trip = 2 * self.end_radius, 2 * math.pi * self.end_radius  # lengths before a start, a ring
         while length < self.max_length:
             x, y = round(px), round(py)
             steered = False
@@ -570,9 +570,8 @@ class TraceDecoder:
                     nx, ny = nx / n, ny / n
                     omega = 0.7 * omega + 0.3 * math.atan2(hx * ny - hy * nx, hx * nx + hy * ny)
                     hx, hy, steered = nx, ny, True
-                elif dot >= cos_bend and not (
-                    f.near_overlap(np.array([px, py])) or f.wide(np.array([px, py]), np.array([hx, hy]))
-                ):  # a sharp bend
+                elif dot >= cos_bend and not (f.near[y, x] or f.wide(np.array([px, py]), np.array([hx, hy]))):
+                    # a sharp bend
                     omega = 0.7 * omega + 0.3 * math.atan2(hx * uy - hy * ux, dot)
                     hx, hy, steered = ux, uy, True
                 else:  # the map shows another passage on top: jump to where this one comes out
@@ -629,7 +628,7 @@ class TraceDecoder:
             if ring and length >= round_trip and math.hypot(px - origin[0], py - origin[1]) <= self.end_radius:
                 pts.append(origin)
                 return np.array(pts), None
-            if length > reach_start:
+            if length > to_start:
                 hit = self._nearest(starts, (px, py), origin, used)
                 if hit is not None:
                     pts.append((float(starts[hit].point[0]), float(starts[hit].point[1])))
@@ -1137,10 +1136,6 @@ class _Field:
     def on(self, p: np.ndarray) -> bool:
         ij = self._ij(p)
         return ij is not None and bool(self.mask[ij])
-
-    def near_overlap(self, p: np.ndarray) -> bool:
-        ij = self._ij(p)
-        return ij is not None and bool(self.near[ij])
 
     def wide(self, p: np.ndarray, heading: np.ndarray, factor: float = 1.6) -> bool:
         """Whether the mask across ``p`` (along the normal to ``heading``) is much wider than the rope there:
