@@ -31,7 +31,11 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
   leg. The seed's lift-and-turn needs a rope that carries torsion.
 - ``polyline-fallback``: where the seed's construction fails (the ring meets the rope in other than four
   places, the chosen point is not on the move's segment, no line hit, a degenerate circle), the grasp is
-  placed on the move's segment from the scene's polylines, and a warning says why.
+  placed on the move's segment from the scene's polylines, and a warning says why. An end pull's fallback
+  (:data:`FALLBACK_NEAR`) takes the rope 2.5 widths past the crossing along it and pulls it away from the
+  crossing by 1.2 x the rope's arc length from the end: in a crowd the ring fails because other rope lies
+  within its radius, and a grasp that far out, pulled by the straight distance, drew the end through its
+  crossing less often.
 
 Targets out of the image are pulled back along the pull line to a margin inside it, with a warning.
 
@@ -78,6 +82,9 @@ __all__ = [
     "R2_CLEARANCE",
     "R1_ANGLE_DEG",
     "IMAGE_MARGIN_PX",
+    "FALLBACK_NEAR",
+    "FALLBACK_GRASP_WIDTHS",
+    "FALLBACK_GRASP_MIN_PX",
     "GraspError",
     "GraspRule",
     "Rotation",
@@ -136,6 +143,16 @@ allow 64, some of them over a cluster of crossings the tip's path runs across. F
 TIP_ACROSS_MIN = 0.35
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""
+FALLBACK_NEAR = True
+"""``polyline-fallback`` end pull: grasp the move's segment :data:`FALLBACK_GRASP_WIDTHS` rope widths (at least
+:data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice that),
+and pull :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point. On the twins of 95 oracle
+loop scenes of 3-12 crossings whose end passes under, each pulled both ways from the same state, this left
+fewer crossings than the ring-radius grasp pulled by the straight distance 27 times and more 12 times (mean
+-0.66 crossings a pull against -0.42; docs/untangling.md, session 26). False: the first point of the segment
+at the ring's radius from the crossing, pulled by the seed's straight distance."""
+FALLBACK_GRASP_WIDTHS = 2.5
+FALLBACK_GRASP_MIN_PX = 20.0
 #: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
 TIGHTEN_GRASP_PX = RING_RADIUS_PX
 #: ... and the pull is the loop's arc length plus this much (px)
@@ -431,14 +448,22 @@ def _plan_end(scene: Scene, move: _MoveLike, mask: np.ndarray) -> GraspPlan:
             f"the ring of radius {RING_RADIUS_PX:.0f} px at crossing {label} meets the rope in {len(hits)} "
             "places, not 4: grasp placed from the polyline"
         )
+    pull = None
     if g is None:
         rule = GraspRule.POLYLINE_FALLBACK
-        g, s = _ring_point_on_edge(pts, ss, o, RING_RADIUS_PX, from_start=(side == "head"), warnings=warnings)
+        if FALLBACK_NEAR:
+            reach = max(FALLBACK_GRASP_WIDTHS * rope.width, FALLBACK_GRASP_MIN_PX)
+            s = _arc_past_crossing(ss, reach, from_start=(side == "head"), warnings=warnings)
+            g = rope.point_at(s)
+            pull = PULL_FACTOR * (s if side == "head" else rope.length - s)
+        else:
+            g, s = _ring_point_on_edge(pts, ss, o, RING_RADIUS_PX, from_start=(side == "head"), warnings=warnings)
     u = g - o
     if float(np.hypot(*u)) < 1e-9:
         u = rope.tangent_at(s) * (1.0 if side == "head" else -1.0)
     u = u / float(np.hypot(*u))
-    pull = PULL_FACTOR * float(np.hypot(*(g - e)))
+    if pull is None:
+        pull = PULL_FACTOR * float(np.hypot(*(g - e)))
     room = _room(scene, g, u)
     if room < pull:
         # out of the image: pulling along the rope's continuation, away from the end, may leave more room
@@ -715,6 +740,19 @@ def _ring_hits(mask: np.ndarray, centre: np.ndarray, radius: float, width: float
         v = v / max(float(np.hypot(*v)), 1e-9) * radius
         out.append(_pt(centre + v))
     return out
+
+
+def _arc_past_crossing(ss: np.ndarray, reach: float, *, from_start: bool, warnings: list[str]) -> float:
+    """The arc length ``reach`` px along an edge (arc lengths ``ss``) from its crossing end (its start with
+    ``from_start``, else its end); the edge's middle when it is shorter than twice that."""
+    a, b = (float(ss[0]), float(ss[-1])) if from_start else (float(ss[-1]), float(ss[0]))
+    length = abs(b - a)
+    if length >= 2 * reach:
+        return a + reach * (1.0 if b > a else -1.0)
+    warnings.append(
+        f"the segment beyond the crossing is {length:.0f} px long, under twice {reach:.0f}: grasping its middle"
+    )
+    return 0.5 * (a + b)
 
 
 def _ring_point_on_edge(
