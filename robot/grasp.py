@@ -146,11 +146,12 @@ angle to that strand), so that the tip lands well beyond it."""
 FALLBACK_NEAR = True
 """``polyline-fallback`` end pull: grasp the move's segment :data:`FALLBACK_GRASP_WIDTHS` rope widths (at least
 :data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice that),
-and pull :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point. On the twins of 95 oracle
-loop scenes of 3-12 crossings whose end passes under, each pulled both ways from the same state, this left
-fewer crossings than the ring-radius grasp pulled by the straight distance 27 times and more 12 times (mean
--0.66 crossings a pull against -0.42; docs/untangling.md, session 26). False: the first point of the segment
-at the ring's radius from the crossing, pulled by the seed's straight distance."""
+and pull :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point. On the twins of 99 oracle
+loop scenes of 3 or more crossings, an end that passes under pulled both ways from the same state, this left
+fewer crossings than the ring-radius grasp pulled by the straight distance 28 times and more 13 times (mean
+-0.62 crossings a pull against -0.37), though it dragged the rope partly out of view 7 times against 3
+(docs/untangling.md, session 26). False: the first point of the segment at the ring's radius from the crossing,
+pulled by the seed's straight distance."""
 FALLBACK_GRASP_WIDTHS = 2.5
 FALLBACK_GRASP_MIN_PX = 20.0
 #: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
