@@ -152,7 +152,9 @@ fewer crossings than the ring-radius grasp pulled by the straight distance 28 ti
 -0.62 crossings a pull against -0.37), though it dragged the rope partly out of view 7 times against 3
 (docs/untangling.md, session 26). False: the first point of the segment at the ring's radius from the crossing,
 pulled by the seed's straight distance."""
+#: ``polyline-fallback`` end pull (:data:`FALLBACK_NEAR`): the grasp lies this many rope widths past the crossing ...
 FALLBACK_GRASP_WIDTHS = 2.5
+#: ... and at least this far (px): the hand then takes the rope clear of the strand it passes (8-12 px wide)
 FALLBACK_GRASP_MIN_PX = 20.0
 #: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
 TIGHTEN_GRASP_PX = RING_RADIUS_PX
