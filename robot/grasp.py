@@ -154,7 +154,7 @@ fewer crossings than the ring-radius grasp pulled by the straight distance 28 ti
 pulled by the seed's straight distance."""
 #: ``polyline-fallback`` end pull (:data:`FALLBACK_NEAR`): the grasp lies this many rope widths past the crossing ...
 FALLBACK_GRASP_WIDTHS = 2.5
-#: ... and at least this far (px): the hand then takes the rope clear of the strand it passes (8-12 px wide)
+#: ... and at least this far (px); the simulation's rope is 9.2 px wide in the camera's view: its grasp lies 23 px out
 FALLBACK_GRASP_MIN_PX = 20.0
 #: R1 by tightening: the grasp lies this far (px) along a leg from the loop's crossing ...
 TIGHTEN_GRASP_PX = RING_RADIUS_PX
