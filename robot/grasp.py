@@ -31,11 +31,9 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
   leg. The seed's lift-and-turn needs a rope that carries torsion.
 - ``polyline-fallback``: where the seed's construction fails (the ring meets the rope in other than four
   places, the chosen point is not on the move's segment, no line hit, a degenerate circle), the grasp is
-  placed on the move's segment from the scene's polylines, and a warning says why. An end pull's fallback
-  (:data:`FALLBACK_NEAR`) takes the rope 2.5 widths past the crossing along it and pulls it away from the
-  crossing by 1.2 x the rope's arc length from the end: in a crowd the ring fails because other rope lies
-  within its radius, and a grasp that far out, pulled by the straight distance, drew the end through its
-  crossing less often.
+  placed on the move's segment from the scene's polylines, and a warning says why (an end pull's: the
+  segment's first point at the ring's radius from the crossing, pulled by the seed's straight distance;
+  :data:`FALLBACK_NEAR` grasps nearer the crossing and pulls by the arc length instead).
 
 Targets out of the image are pulled back along the pull line to a margin inside it, with a warning.
 
@@ -143,15 +141,16 @@ allow 64, some of them over a cluster of crossings the tip's path runs across. F
 TIP_ACROSS_MIN = 0.35
 """``tip-carry``: a direction must lead at least this far across the strand passed over (the sine of its
 angle to that strand), so that the tip lands well beyond it."""
-FALLBACK_NEAR = True
-"""``polyline-fallback`` end pull: grasp the move's segment :data:`FALLBACK_GRASP_WIDTHS` rope widths (at least
-:data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice that),
-and pull :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point. On the twins of 99 oracle
-loop scenes of 3 or more crossings, an end that passes under pulled both ways from the same state, this left
-fewer crossings than the ring-radius grasp pulled by the straight distance 28 times and more 13 times (mean
--0.62 crossings a pull against -0.37), though it dragged the rope partly out of view 7 times against 3
-(docs/untangling.md, session 26). False: the first point of the segment at the ring's radius from the crossing,
-pulled by the seed's straight distance."""
+FALLBACK_NEAR = False
+"""``polyline-fallback`` end pull: True grasps the move's segment :data:`FALLBACK_GRASP_WIDTHS` rope widths (at
+least :data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice
+that) and pulls :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point; False (the default)
+takes the first point of the segment at the ring's radius from the crossing and pulls by the seed's straight
+distance. Session 26 (docs/untangling.md): on twins of 99 oracle loop scenes of 3 or more crossings, an end that
+passes under pulled both ways from the same state (bench/bench_twin_pulls.py), True left fewer crossings 28
+times and more 13 times (mean -0.62 a pull against -0.37); but in the loop itself (oracle, 1-6 crossings) its
+fallback pulls of ends under averaged -0.33 a pull (43) against -0.67 (48), two episodes ended in a penetration
+during such a pull, and 32 of 36 were untangled against 34. The twin did not foresee the loop here."""
 #: ``polyline-fallback`` end pull (:data:`FALLBACK_NEAR`): the grasp lies this many rope widths past the crossing ...
 FALLBACK_GRASP_WIDTHS = 2.5
 #: ... and at least this far (px); the simulation's rope is 9.2 px wide in the camera's view: its grasp lies 23 px out

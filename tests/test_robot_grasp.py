@@ -114,12 +114,19 @@ def test_end_pull_falls_back_when_the_ring_meets_the_rope_twice():
         assert_on_segment(scene, plan, m.grasp.strand, m.grasp.edge)
 
 
-def test_end_pull_fallback_grasps_near_the_crossing_and_pulls_by_the_arc_from_the_end(monkeypatch):
+def test_end_pull_fallback_near_grasps_near_the_crossing_and_pulls_by_the_arc_from_the_end(monkeypatch):
     # rope 1's head curls within the ring (which meets the rope 3 times): 55 px of rope, end to crossing
     a = np.array([[310.0, 145.0, 0.0], [295.0, 145.0, 0.0], [295.0, 160.0, 0.0], [500.0, 160.0, 0.0]])
     b = np.array([[320.0, 60.0, 1.0], [320.0, 260.0, 1.0]])
     scene = Scene.from_polylines([a, b], widths=[gs.WIDTH, gs.WIDTH])
     m = next(m for m in moves_of(scene, "END") if m.end == (0, "head"))
+    # the default: the ring-radius point, the straight distance
+    old = plan_grasp(scene, m)
+    assert old.rule is GraspRule.POLYLINE_FALLBACK
+    assert old.grasp == pytest.approx((320.0 + RING_RADIUS_PX, 160.0), abs=0.5)
+    end = np.array([310.0, 145.0])
+    assert old.pull_px == pytest.approx(PULL_FACTOR * float(np.hypot(*(np.array(old.grasp) - end))), rel=1e-3)
+    monkeypatch.setattr(grasp, "FALLBACK_NEAR", True)
     plan = plan_grasp(scene, m)
     assert plan.rule is GraspRule.POLYLINE_FALLBACK and any("3 places" in w for w in plan.warnings)
     reach = max(FALLBACK_GRASP_WIDTHS * gs.WIDTH, FALLBACK_GRASP_MIN_PX)
@@ -130,21 +137,16 @@ def test_end_pull_fallback_grasps_near_the_crossing_and_pulls_by_the_arc_from_th
     # pulled straight away from the crossing by 1.2 x the 55 + reach px of rope from the end (the straight
     # distance, end to grasp, is 34 px)
     assert plan.target == pytest.approx((320.0 + reach + PULL_FACTOR * (55.0 + reach), 160.0), abs=0.5)
-    monkeypatch.setattr(grasp, "FALLBACK_NEAR", False)  # the ring-radius point, the straight distance
-    old = plan_grasp(scene, m)
-    assert old.rule is GraspRule.POLYLINE_FALLBACK
-    assert old.grasp == pytest.approx((320.0 + RING_RADIUS_PX, 160.0), abs=0.5)
-    end = np.array([310.0, 145.0])
-    assert old.pull_px == pytest.approx(PULL_FACTOR * float(np.hypot(*(np.array(old.grasp) - end))), rel=1e-3)
 
 
-def test_end_pull_fallback_grasps_the_middle_of_a_short_segment():
+def test_end_pull_fallback_near_grasps_the_middle_of_a_short_segment(monkeypatch):
     # rope 1 crosses rope 2 at x = 320 and rope 3 at x = 340: its segment between them is 20 px, under 2 x 20
     a = np.array([[300.0, 160.0, 0.0], [500.0, 160.0, 0.0]])
     b = np.array([[320.0, 60.0, 1.0], [320.0, 260.0, 1.0]])
     c = np.array([[340.0, 60.0, 1.0], [340.0, 260.0, 1.0]])
     scene = Scene.from_polylines([a, b, c], widths=[gs.WIDTH] * 3)
     m = next(m for m in moves_of(scene, "END") if m.end == (0, "head"))
+    monkeypatch.setattr(grasp, "FALLBACK_NEAR", True)
     plan = plan_grasp(scene, m)
     assert plan.rule is GraspRule.POLYLINE_FALLBACK
     assert plan.grasp == pytest.approx((330.0, 160.0), abs=0.5)
