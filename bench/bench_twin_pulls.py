@@ -11,12 +11,16 @@ of the scene (:mod:`robot.rehearsal`: the ropes laid where the scene has them, s
 same state; the twin is deterministic, so the comparison is paired). A variant is ``NAME:MODULE.NAME=VALUE,...``
 (module constants, as bench_untangle.py's ``--set``); ``NAME:`` changes nothing.
 
-Run: ``.venv/bin/python bench/bench_twin_pulls.py --variant near: --variant ring:robot.grasp.FALLBACK_NEAR=false
+Run: ``.venv/bin/python bench/bench_twin_pulls.py --variant ring: --variant near:robot.grasp.FALLBACK_NEAR=true
 --limit 200 --jobs 2``. Every pull made is a line of JSON appended to ``--results`` (default
 ``out/bench_twin_pulls.jsonl``); a rerun makes only the ones not there. The table: per variant, the pulls made,
 the mean change in crossings (pulls that ran and kept the rope in view), how many reached the crossings the
 move was planned to leave and how many added crossings, the rope dragged out of view, simulation problems; then
 each variant against the first, on the scenes where both ran: fewer crossings, more, and the mean difference.
+
+The twin is a foresight, not the loop: its ropes take the shape they were laid in as their rest shape, and in
+session 26 a construction it favoured (28 pulls better, 13 worse) did worse in the loop's own episodes
+(docs/untangling.md). Confirm a change it favours there.
 """
 
 from __future__ import annotations

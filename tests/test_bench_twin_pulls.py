@@ -49,11 +49,11 @@ def test_one_pull_is_picked_per_one_rope_scene_by_the_ends_and_the_rule(bench, s
 
 def test_runs_are_known_by_scene_end_crossing_and_variant_settings(bench):
     case = {"scene": "s.json", "end": [0, "head"], "crossing": 2}
-    near = bench.parse_variant("near:")
-    ring = bench.parse_variant("ring:robot.grasp.FALLBACK_NEAR=false")
-    assert bench.run_key(case, near) == "s.json|0head|c2|near:"
-    assert bench.run_key(case, ring) == "s.json|0head|c2|ring:robot.grasp.FALLBACK_NEAR=false"
-    assert bench.run_key({**case, "end": [0, "tail"]}, near) != bench.run_key(case, near)
+    ring = bench.parse_variant("ring:")
+    near = bench.parse_variant("near:robot.grasp.FALLBACK_NEAR=true")
+    assert bench.run_key(case, ring) == "s.json|0head|c2|ring:"
+    assert bench.run_key(case, near) == "s.json|0head|c2|near:robot.grasp.FALLBACK_NEAR=true"
+    assert bench.run_key({**case, "end": [0, "tail"]}, ring) != bench.run_key(case, ring)
 
 
 def test_the_table_counts_each_variant_and_pairs_them_with_the_first(bench):
@@ -91,11 +91,11 @@ def test_each_variant_pulls_the_same_end_on_a_twin_of_the_scene(bench, tmp_path)
     _write(tmp_path / "loop.json", gs.loop_scene())
     out = tmp_path / "pulls.jsonl"
     args = ["--scenes", str(tmp_path / "*.json"), "--min-crossings", "1", "--results", str(out)]
-    assert bench.main([*args, "--variant", "near:", "--variant", "ring:robot.grasp.FALLBACK_NEAR=false"]) == 0
+    assert bench.main([*args, "--variant", "ring:", "--variant", "near:robot.grasp.FALLBACK_NEAR=true"]) == 0
     runs = [json.loads(line) for line in out.read_text().splitlines()]
-    assert [r["variant"] for r in runs] == ["near", "ring"]
+    assert [r["variant"] for r in runs] == ["ring", "near"]
     assert all(r["rule"] == "polyline-fallback" and r["crossings"] == 1 for r in runs)
     assert runs[0]["grasp"] != runs[1]["grasp"]
     assert all("error" in r or r["crossings_after"] is not None or r["problem"] or r["left_view"] for r in runs)
-    assert bench.main([*args, "--variant", "near:"]) == 0  # resumed: nothing to run again
+    assert bench.main([*args, "--variant", "ring:"]) == 0  # resumed: nothing to run again
     assert len(out.read_text().splitlines()) == 2
