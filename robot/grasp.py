@@ -150,7 +150,8 @@ distance. Session 26 (docs/untangling.md): on twins of 99 oracle loop scenes of 
 passes under pulled both ways from the same state (bench/bench_twin_pulls.py), True left fewer crossings 28
 times and more 13 times (mean -0.62 a pull against -0.37); but in the loop itself (oracle, 1-6 crossings; not
 paired: other states, other choices) its fallback pulls of ends under averaged -0.33 a pull (43) against -0.67
-(48), two episodes ended in a penetration during such a pull, and 32 of 36 were untangled against 34."""
+(48), and 32 of 36 were untangled against 34 (two lost to a penetration: one in such a pull, one in drawing
+the rope back into view)."""
 #: ``polyline-fallback`` end pull (:data:`FALLBACK_NEAR`): the grasp lies this many rope widths past the crossing ...
 FALLBACK_GRASP_WIDTHS = 2.5
 #: ... and at least this far (px); the simulation's rope is 9.2 px wide in the camera's view: its grasp lies 23 px out
