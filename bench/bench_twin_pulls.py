@@ -169,7 +169,7 @@ def table(records: list[dict[str, Any]], names: list[str]) -> str:
     for r in records:
         by[r["variant"]][f"{r['scene']}|{r['end']}|{r['crossing']}"] = r
     lines = [
-        "| variant | pulls made | mean change | reached planned | added | out of view | problem | not planned |",
+        "| variant | pulls made | mean change | reached planned | added | out of view | problem | not made |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name in names:

@@ -146,9 +146,9 @@ FALLBACK_NEAR = False
 least :data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice
 that) and pulls :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point; False (the default)
 takes the first point of the segment at the ring's radius from the crossing and pulls by the seed's straight
-distance. Session 26 (docs/untangling.md): on twins of 99 oracle loop scenes of 3 or more crossings, an end that
-passes under pulled both ways from the same state (bench/bench_twin_pulls.py), True left fewer crossings 28
-times and more 13 times (mean -0.62 a pull against -0.37); but in the loop itself (oracle, 1-6 crossings; not
+distance. Session 26 (docs/untangling.md): on twins of 146 simulated scenes of 3 or more crossings, an end that
+passes under pulled both ways from the same state (bench/bench_twin_pulls.py), True left fewer crossings 46
+times and more 21 times (mean -0.61 a pull against -0.26); but in the loop itself (oracle, 1-6 crossings; not
 paired: other states, other choices) its fallback pulls of ends under averaged -0.33 a pull (43) against -0.67
 (48), and 32 of 36 were untangled against 34 (two lost to a penetration: one in such a pull, one in drawing
 the rope back into view)."""
