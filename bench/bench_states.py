@@ -22,15 +22,13 @@ from __future__ import annotations
 
 import argparse
 import collections
-import json
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import bench_settings
-from bench_untangle import _crossings, load, run_jobs
-from tqdm import tqdm
+from bench_untangle import _crossings, append_records, load, pending
 
 DEFAULT_RESULTS = Path("out/bench_states.jsonl")
 
@@ -186,19 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     wanted = {k for j in jobs for k, _, _ in j["runs"]}
     args.results.parent.mkdir(parents=True, exist_ok=True)
     if not args.table_only:
-        done = {r["key"] for r in load(args.results)}
-        todo = [{**j, "runs": [run for run in j["runs"] if run[0] not in done]} for j in jobs]
-        todo = [j for j in todo if j["runs"]]
+        todo = pending(jobs, args.results)
         print(f"{len(sources)} states of {args.at} crossing(s) in {args.source}; {len(todo)} to run", file=sys.stderr)
-        with args.results.open("a") as f, tqdm(total=len(todo), desc="states") as bar:
-
-            def record(recs: list[dict[str, Any]]) -> None:
-                for rec in recs:
-                    f.write(json.dumps(rec) + "\n")
-                f.flush()
-                bar.update()
-
-            run_jobs(run_state, todo, args.jobs, record)
+        append_records(run_state, todo, args.jobs, args.results, "states")
     print(table([r for r in load(args.results) if r["key"] in wanted], args.at))
     return 0
 

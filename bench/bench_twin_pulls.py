@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import collections
 import glob
-import json
 import random
 import sys
 import time
@@ -37,8 +36,7 @@ from typing import Any
 
 import bench_settings
 from bench_states import parse_variant
-from bench_untangle import load, run_jobs
-from tqdm import tqdm
+from bench_untangle import append_records, load, pending
 
 DEFAULT_RESULTS = Path("out/bench_twin_pulls.jsonl")
 DEFAULT_SCENES = "data/sim-*/scenes/*.json"
@@ -231,19 +229,9 @@ def main(argv: list[str] | None = None) -> int:
     wanted = {k for j in jobs for k, _ in j["runs"]}
     args.results.parent.mkdir(parents=True, exist_ok=True)
     if not args.table_only:
-        done = {r["key"] for r in load(args.results)}
-        todo = [{**j, "runs": [run for run in j["runs"] if run[0] not in done]} for j in jobs]
-        todo = [j for j in todo if j["runs"]]
+        todo = pending(jobs, args.results)
         print(f"{len(picked)} end pulls picked from {len(paths)} scene files; {len(todo)} to run", file=sys.stderr)
-        with args.results.open("a") as f, tqdm(total=len(todo), desc="scenes") as bar:
-
-            def record(recs: list[dict[str, Any]]) -> None:
-                for rec in recs:
-                    f.write(json.dumps(rec) + "\n")
-                f.flush()
-                bar.update()
-
-            run_jobs(run_case, todo, args.jobs, record)
+        append_records(run_case, todo, args.jobs, args.results, "scenes")
     print(table([r for r in load(args.results) if r["key"] in wanted], [v["name"] for v in variants]))
     return 0
 

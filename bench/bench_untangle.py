@@ -117,6 +117,30 @@ def run_jobs(fn: Callable[[Any], Any], todo: list[Any], jobs: int, record: Calla
             record(fut.result())
 
 
+def pending(jobs: list[dict[str, Any]], results: Path) -> list[dict[str, Any]]:
+    """The jobs with only those of their ``runs`` (tuples, each led by its key) that ``results`` does not hold
+    yet; jobs left with none are dropped (a rerun resumes)."""
+    done = {r["key"] for r in load(results)}
+    todo = [{**j, "runs": [run for run in j["runs"] if run[0] not in done]} for j in jobs]
+    return [j for j in todo if j["runs"]]
+
+
+def append_records(
+    fn: Callable[[Any], list[dict[str, Any]]], todo: list[Any], jobs: int, results: Path, desc: str
+) -> None:
+    """Run ``fn`` on every job (:func:`run_jobs`) and append the records each returns to ``results``, one JSON
+    line each, as soon as its job ends (so an interrupted run keeps them), with a progress bar of jobs."""
+    with results.open("a") as f, tqdm(total=len(todo), desc=desc) as bar:
+
+        def record(recs: list[dict[str, Any]]) -> None:
+            for rec in recs:
+                f.write(json.dumps(rec) + "\n")
+            f.flush()
+            bar.update()
+
+        run_jobs(fn, todo, jobs, record)
+
+
 def _step_line(step: Any) -> str:
     """One step as a line: the diagram seen, the move (kind, crossings, end), the grasp summary, a note."""
     parts = [step.observed or "-"]
