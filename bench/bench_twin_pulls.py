@@ -45,6 +45,8 @@ _WORLD: dict[str, Any] = {}  # one arm and rope per process: the twin takes the 
 
 
 def _world() -> dict[str, Any]:
+    """This process's world (an arm in its park pose and one settled rope: the physics the twins copy), the
+    rope's diameter and the arm's reach mask; made on first use."""
     if not _WORLD:
         from robot import loop
         from robot.sim.reach import reach_mask
