@@ -33,7 +33,8 @@ The rules are the seed's (Section IV; docs/grasps.md has the pictures):
   places, the chosen point is not on the move's segment, no line hit, a degenerate circle), the grasp is
   placed on the move's segment from the scene's polylines, and a warning says why (an end pull's: the
   segment's first point at the ring's radius from the crossing, pulled by the seed's straight distance;
-  :data:`FALLBACK_NEAR` grasps nearer the crossing and pulls by the arc length instead).
+  :data:`FALLBACK_NEAR` grasps nearer the crossing and, with :data:`FALLBACK_ARC_PULL`, pulls by the arc
+  length instead).
 
 Targets out of the image are pulled back along the pull line to a margin inside it, with a warning.
 
@@ -81,6 +82,7 @@ __all__ = [
     "R1_ANGLE_DEG",
     "IMAGE_MARGIN_PX",
     "FALLBACK_NEAR",
+    "FALLBACK_ARC_PULL",
     "FALLBACK_GRASP_WIDTHS",
     "FALLBACK_GRASP_MIN_PX",
     "GraspError",
@@ -144,7 +146,8 @@ angle to that strand), so that the tip lands well beyond it."""
 FALLBACK_NEAR = False
 """``polyline-fallback`` end pull: True grasps the move's segment :data:`FALLBACK_GRASP_WIDTHS` rope widths (at
 least :data:`FALLBACK_GRASP_MIN_PX`) past the crossing along the rope (its middle when it is shorter than twice
-that) and pulls :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point; False (the default)
+that) and pulls :data:`PULL_FACTOR` x the rope's arc length from the end to the grasp point (the straight distance
+with :data:`FALLBACK_ARC_PULL` False); False (the default)
 takes the first point of the segment at the ring's radius from the crossing and pulls by the seed's straight
 distance. Session 26 (docs/untangling.md): on twins of 146 simulated scenes of 3 or more crossings, an end that
 passes under pulled both ways from the same state (bench/bench_twin_pulls.py), True left fewer crossings 46
@@ -152,6 +155,9 @@ times and more 21 times (mean -0.61 a pull against -0.26); but in the loop itsel
 paired: other states, other choices) its fallback pulls of ends under averaged -0.33 a pull (43) against -0.67
 (48), and 32 of 36 were untangled against 34 (two lost to a penetration: one in such a pull, one in drawing
 the rope back into view)."""
+FALLBACK_ARC_PULL = True
+"""With :data:`FALLBACK_NEAR`: True pulls by the rope's arc length from the end to the grasp, False by the straight
+distance, as the default grasp is pulled (the nearer grasp alone). Only read when :data:`FALLBACK_NEAR` is True."""
 #: ``polyline-fallback`` end pull (:data:`FALLBACK_NEAR`): the grasp lies this many rope widths past the crossing ...
 FALLBACK_GRASP_WIDTHS = 2.5
 #: ... and at least this far (px); the simulation's rope is 9.2 px wide in the camera's view: its grasp lies 23 px out
@@ -458,7 +464,8 @@ def _plan_end(scene: Scene, move: _MoveLike, mask: np.ndarray) -> GraspPlan:
             reach = max(FALLBACK_GRASP_WIDTHS * rope.width, FALLBACK_GRASP_MIN_PX)
             s = _arc_past_crossing(ss, reach, from_start=(side == "head"), warnings=warnings)
             g = rope.point_at(s)
-            pull = PULL_FACTOR * (s if side == "head" else rope.length - s)
+            if FALLBACK_ARC_PULL:
+                pull = PULL_FACTOR * (s if side == "head" else rope.length - s)
         else:
             g, s = _ring_point_on_edge(pts, ss, o, RING_RADIUS_PX, from_start=(side == "head"), warnings=warnings)
     u = g - o

@@ -137,6 +137,13 @@ def test_end_pull_fallback_near_grasps_near_the_crossing_and_pulls_by_the_arc_fr
     # pulled straight away from the crossing by 1.2 x the 55 + reach px of rope from the end (the straight
     # distance, end to grasp, is 34 px)
     assert plan.target == pytest.approx((320.0 + reach + PULL_FACTOR * (55.0 + reach), 160.0), abs=0.5)
+    # the nearer grasp alone: the same point, pulled by the straight distance from the end
+    monkeypatch.setattr(grasp, "FALLBACK_ARC_PULL", False)
+    alone = plan_grasp(scene, m)
+    assert alone.grasp == pytest.approx(plan.grasp, abs=1e-9)
+    straight = float(np.hypot(*(np.array(alone.grasp) - end)))
+    assert alone.pull_px == pytest.approx(PULL_FACTOR * straight, rel=1e-3)
+    assert alone.pull_px < plan.pull_px
 
 
 def test_end_pull_fallback_near_grasps_the_middle_of_a_short_segment(monkeypatch):
