@@ -85,6 +85,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         moves=ep.moves,
         optimal=ep.optimal_moves,
         max_steps=ep.max_steps,
+        default_budget=ep.default_budget,
         initial=ep.initial_code,
         final=ep.final_code,
         mismatches=ep.mismatches,
@@ -181,9 +182,20 @@ def _mean(values: list[float]) -> float:
     return statistics.fmean(values) if values else math.nan
 
 
+def _default_budget(record: dict[str, Any], step_budget: Callable[[int | None], int]) -> int:
+    """The budget the loop would have had by default: the record's (``default_budget``); for records written
+    before it was kept, the episode's own budget when it ran with the default, else the optimal plan's."""
+    if record.get("default_budget") is not None:
+        return int(record["default_budget"])
+    if "max_steps" not in record.get("options", {}) and record.get("max_steps") is not None:
+        return int(record["max_steps"])
+    return step_budget(record.get("optimal"))
+
+
 def table(records: list[dict[str, Any]]) -> str:
     """The markdown summary: one row per (ropes, crossings, strategy, perception). "in default budget" counts the
-    successes within :func:`robot.loop.step_budget` moves, for runs made with a larger ``--max-steps``."""
+    successes within the budget the loop gives by default (:func:`robot.loop.step_budget` of the longer of the
+    optimal plan and the plan it follows), for runs made with a larger ``--max-steps``."""
     from robot.loop import step_budget
 
     groups: dict[tuple, list[dict[str, Any]]] = collections.defaultdict(list)
@@ -204,7 +216,7 @@ def table(records: list[dict[str, Any]]) -> str:
         mism = _mean([r["mismatches"] for r in made])
         wall = _mean([r["wall_s"] for r in made])
         stop_text = ", ".join(f"{k} {v}" for k, v in stops.most_common()) or "-"
-        in_budget = sum(1 for r in ok if r["moves"] <= step_budget(r.get("optimal")))
+        in_budget = sum(1 for r in ok if r["moves"] <= _default_budget(r, step_budget))
         lines.append(
             f"| {ropes} | {crossings} | {strategy} | {perception} | {len(rs)} | {rate} | {moves:.2f} | {opt:.2f} | "
             f"{mism:.2f} | {stop_text} | {in_budget}/{len(made)} | {wall:.0f} |"

@@ -363,7 +363,9 @@ class Episode:
     (no plan reaches 0), ``perception``, ``grasp_planning``, ``unreachable``, ``left_view`` (a rope was
     dragged partly out of view), or a :class:`robot.sim.world.Problem` kind (``penetration``, ``slip``,
     ``grasp_miss``, ``explosion``, ``off_table``; a slip or a missed grasp is retried, up to
-    :data:`MAX_MISSES` in a row, and listed in ``failures``). ``max_steps`` is the step budget used.
+    :data:`MAX_MISSES` in a row, and listed in ``failures``). ``max_steps`` is the step budget used,
+    ``default_budget`` the one :func:`step_budget` gives the first observation (the same unless ``max_steps``
+    was given).
     """
 
     success: bool
@@ -380,6 +382,7 @@ class Episode:
     settings: dict[str, Any] = field(default_factory=dict)
     stop: str = ""
     max_steps: int | None = None
+    default_budget: int | None = None
 
     @property
     def moves(self) -> int:
@@ -861,8 +864,9 @@ def run_episode(
                 followed = len(own.steps) if own.reached_zero else None
             except moves.MovesError:
                 episode.optimal_moves = None
+            episode.default_budget = step_budget(max(episode.optimal_moves or 0, followed or 0) or None)
             if budget is None:
-                budget = step_budget(max(episode.optimal_moves or 0, followed or 0) or None)
+                budget = episode.default_budget
             episode.max_steps = budget
         if predicted is not None:
             record.matched_prediction = same_diagram(predicted, scene.diagram)

@@ -44,6 +44,14 @@ def test_the_table_counts_success_over_the_tangles_made(bench):
     late = {**recs[0], "moves": 13}
     (row,) = bench.table([late, recs[1]]).splitlines()[2:]
     assert "| 1/2 (50%) |" in row and "| budget 1 | 0/2 |" in row
+    # the loop's own default budget counts where the record keeps it (the plan it follows may be longer than the
+    # optimal one), and so does the budget of a run made with the default
+    kept = {**late, "default_budget": 15, "options": {"max_steps": 30}}
+    assert "| 1/1 |" in bench.table([kept]).splitlines()[2]
+    default_run = {**late, "max_steps": 15, "options": {"costs": "arm"}}
+    assert "| 1/1 |" in bench.table([default_run]).splitlines()[2]
+    longer_run = {**late, "max_steps": 30, "options": {"costs": "arm", "max_steps": 30}}
+    assert "| 0/1 |" in bench.table([longer_run]).splitlines()[2]
 
 
 def test_a_step_budget_is_an_option_of_the_episode(bench, tmp_path, capsys):

@@ -121,7 +121,7 @@ def test_cli_untangles_one_crossing_with_the_oracle(tmp_path, capsys):
     assert choice["doubt"] in (0, 1, 2) and 0.0 <= choice["kept"] <= 1.0 and choice["plan_cost"] >= 1.0
     if report["steps"][0]["move"]["kind"] == "END":
         assert choice["end_passes"] in ("over", "under") and choice["end_px"] > 0
-    assert report["stop"] == "success" and report["max_steps"] == 12
+    assert report["stop"] == "success" and report["max_steps"] == report["default_budget"] == 12
     tried = choice["rehearsal"]  # at one crossing the candidates were rehearsed on a twin first
     assert len(tried) >= 1 and sum(t["made"] for t in tried) == 1
     made = next(t for t in tried if t["made"])
