@@ -50,6 +50,19 @@ def test_plans_have_the_requested_crossings(crossings, ropes, ends, seed):
         assert g.over.z - g.under.z > 0.85 * 0.012
 
 
+def test_a_tangle_rare_to_plan_is_planned(monkeypatch):
+    # six crossings of one rope, seed 1007: no plan in the first 3000 tries (the limit until session 27, when the
+    # loop's benchmark could not make this tangle), one within PLAN_TRIES
+    from robot.sim import tangles
+
+    drawn = []
+    free_rope = tangles._free_rope
+    monkeypatch.setattr(tangles, "_free_rope", lambda *a, **k: drawn.append(1) or free_rope(*a, **k))
+    plan = plan_tangle(6, rng=np.random.default_rng(1007), camera=Camera.default())
+    assert len(plan.diagram.diagram) == 6
+    assert 3000 < len(drawn) <= tangles.PLAN_TRIES
+
+
 def test_plan_arguments_are_checked():
     cam, rng = Camera.default(), np.random.default_rng(0)
     with pytest.raises(ValueError, match="1 to 8 crossings"):
@@ -137,3 +150,15 @@ def test_make_tangle_needs_an_empty_world_and_reports_failure(monkeypatch):
     with World(arm=False) as world, pytest.raises(TangleError, match="in 2 attempts; the last: settling changed"):
         make_tangle(world, 2, seed=0, attempts=2, settle_seconds=0.1)
     assert world.ropes == []  # the failed attempts were cleared away
+
+
+def test_the_reach_region_answers_one_point_as_it_answers_many():
+    from robot.sim.tangles import reach_region, view_box
+
+    region = reach_region(Camera.default(), margin=0.015)
+    x0, x1, y0, y1 = view_box(Camera.default())
+    rng = np.random.default_rng(5)
+    pts = np.column_stack([rng.uniform(x0 - 0.05, x1 + 0.05, 2000), rng.uniform(y0 - 0.05, y1 + 0.05, 2000)])
+    many = region(pts)
+    assert 0 < many.sum() < len(pts)  # some in reach, some not (and some outside the grid)
+    assert [region.point(float(x), float(y)) for x, y in pts] == many.tolist()

@@ -32,7 +32,8 @@ A tangle is planned in the table plane and then made physically:
    2 mm above their resting height, with the flat curve as their rest shape, dropped and settled;
    the ground truth is read back (:func:`ground_truth`), and again after 1 s more (a rope still creeping
    shows there). If settling changed the diagram, the ropes are
-   removed and a new plan is drawn (at most ``attempts`` times, then :class:`TangleError`).
+   removed and a new plan is drawn (at most ``attempts`` times, then :class:`TangleError`). Each plan is
+   drawn in at most :data:`PLAN_TRIES` tries of steps 1-3.
 
 Everything random comes from ``numpy.random.default_rng(seed)``, and pybullet is deterministic, so the
 same seed in a fresh :class:`~robot.sim.world.World` gives the same tangle.
@@ -86,6 +87,11 @@ _MIN_SEPARATION_DENSE = 1.5  # ... for more than 6 crossings (3 diameters makes 
 _REACH_MARGIN = 0.015  # reach="arm": the rope stays this far (m) inside the arm's top-down reach
 _CROSSING_ROOM_PX = 60.0  # reach="arm": the neighbourhood of each crossing (px) lies in the arm's reach
 _PARTNER_TRIES = 10  # two ropes: second ropes drawn for each first rope (few fit: 1-6 crossings failed in 3000 tries)
+PLAN_TRIES = 20000
+"""Plans :func:`plan_tangle` draws before it gives up. One rope, free ends, in the arm's reach, seeds 1000-1011: the
+first plan that passes steps 2-3 came after 300-3000+ tries at 6 crossings (about 1 in 1,100), 40-1,400 at 7,
+180-4,400 at 8 (about 1 in 1,500); at 3000 tries (the limit until session 27) 2 of the 12 six-crossing tangles of
+``bench/bench_untangle.py`` seeds 1006-1011 could not be made. A try costs 5-10 ms."""
 _RECHECK = 1.0  # seconds simulated after settling, at the end of which the diagram must still be the same
 
 Region = Callable[[np.ndarray], np.ndarray]
@@ -185,18 +191,38 @@ def reach_region(camera: Camera, *, margin: float = 0.0) -> Region:
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     flat = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
     grid = in_reach(mask, camera.pixel_from_table(flat)).reshape(gx.shape)
-    nx, ny = grid.shape
+    return _GridRegion(grid, float(xs[0]), float(ys[0]), cell)
 
-    def inside(xy: np.ndarray) -> np.ndarray:
+
+class _GridRegion:
+    """A :data:`Region` looked up on a boolean grid of table cells (``grid[i, j]``: the cell of x = ``x0`` + i
+    ``cell``, y = ``y0`` + j ``cell``); :meth:`point` asks for one point without numpy's per-call cost (a
+    walk asks at every step)."""
+
+    def __init__(self, grid: np.ndarray, x0: float, y0: float, cell: float) -> None:
+        self.grid, self.x0, self.y0, self.cell = grid, x0, y0, cell
+        self.nx, self.ny = grid.shape
+        self._rows = grid.tolist()
+
+    def __call__(self, xy: np.ndarray) -> np.ndarray:
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
-        i = np.round((p[:, 0] - xs[0]) / cell).astype(int)
-        j = np.round((p[:, 1] - ys[0]) / cell).astype(int)
-        ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        i = np.round((p[:, 0] - self.x0) / self.cell).astype(int)
+        j = np.round((p[:, 1] - self.y0) / self.cell).astype(int)
+        ok = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
         out = np.zeros(len(p), dtype=bool)
-        out[ok] = grid[i[ok], j[ok]]
+        out[ok] = self.grid[i[ok], j[ok]]
         return out
 
-    return inside
+    def point(self, x: float, y: float) -> bool:
+        """Whether the table point (x, y) lies in the region (as ``self(np.array([[x, y]]))[0]``)."""
+        i, j = round((x - self.x0) / self.cell), round((y - self.y0) / self.cell)
+        return 0 <= i < self.nx and 0 <= j < self.ny and self._rows[i][j]
+
+
+def _region_point(region: Region, x: float, y: float) -> bool:
+    """Whether one table point lies in ``region`` (fast for the grids :func:`reach_region` makes)."""
+    point = getattr(region, "point", None)
+    return bool(point(x, y)) if point is not None else bool(region(np.array([[x, y]]))[0])
 
 
 # -- planning --------------------------------------------------------------------------------------
@@ -234,12 +260,12 @@ def _walk(
         kappa = a * kappa + b * noise[i]
         if goal is None:
             lx, ly = p[0] + 0.07 * math.cos(theta), p[1] + 0.07 * math.sin(theta)
-            ahead_ok = x0 < lx < x1 and y0 < ly < y1 and (region is None or bool(region(np.array([[lx, ly]]))[0]))
+            ahead_ok = x0 < lx < x1 and y0 < ly < y1 and (region is None or _region_point(region, lx, ly))
             if aim is None and not ahead_ok:
                 far = min(0.2, 0.5 * math.hypot(x1 - x0, y1 - y0))
                 for _ in range(40):
                     aim = np.array([rng.uniform(x0 + 0.03, x1 - 0.03), rng.uniform(y0 + 0.03, y1 - 0.03)])
-                    if math.dist(aim, p) > far and (region is None or bool(region(aim[None])[0])):
+                    if math.dist(aim, p) > far and (region is None or _region_point(region, aim[0], aim[1])):
                         break
         steer = 0.0
         if aim is not None:
@@ -508,7 +534,7 @@ def plan_tangle(
     ends: str = "free",
     spec: RopeSpec | None = None,
     length_range: tuple[float, float] = (0.8, 1.6),
-    tries: int = 3000,
+    tries: int = PLAN_TRIES,
     reach: str = "arm",
 ) -> Plan:
     """Plan the 3D centrelines of a tangle (steps 1-3 of the module docstring); no physics.
