@@ -8,7 +8,9 @@ rope answers a pull is what the diagram cannot say. Each is
 carried out on a twin (:func:`robot.sim.twin.build_twin`: the scene's ropes laid where they were seen, so a
 twin of a misread scene is as wrong as the reading), with the same joint path the arm would follow, from the
 same saved state. A rehearsal is judged by the twin's diagram afterwards (:class:`Outcome`): no simulation
-problem, no rope dragged out of view, then the fewest crossings; ties keep the arm's order. The loop stops at
+problem, then the fewest crossings left to remove, where a rope dragged partly out of view counts the crossings
+of the twin's whole ropes and, when there are any, one more for the move that draws it back into view (none
+left is done: the loop checks the whole ropes); of equals, one in view, then the arm's order. The loop stops at
 the first rehearsal that leaves the crossings its move was planned to leave; when none of the candidates does,
 it goes on with other grasps of the same moves (:data:`REHEARSE_VARIANTS`) and, where a pull was cut short by
 the view or the arm's reach, with carries of the rope toward the middle (:data:`robot.loop.REHEARSE_ROOM_KEPT`).
@@ -28,7 +30,16 @@ from typing import Any
 from perception.scene import Scene
 from robot.errors import RobotError
 
-__all__ = ["REHEARSE", "REHEARSE_CROSSINGS", "REHEARSE_VARIANTS", "Outcome", "rehearse", "best", "draw_rehearsals"]
+__all__ = [
+    "REHEARSE",
+    "REHEARSE_CROSSINGS",
+    "REHEARSE_VARIANTS",
+    "VIEW_MOVE_CROSSINGS",
+    "Outcome",
+    "rehearse",
+    "best",
+    "draw_rehearsals",
+]
 
 #: how many candidate moves (the first the arm can do, in its order) the loop rehearses on a twin before it
 #: makes one; 0 or 1: no rehearsal (the first candidate is made)
@@ -42,14 +53,21 @@ REHEARSE_CROSSINGS = 2
 #: of the same moves (:func:`robot.choice.grasp_variants`: the other construction, a longer pull) are rehearsed
 #: too, until one does; 0: none
 REHEARSE_VARIANTS = 6
+#: a rehearsal that drags a rope partly out of view and leaves crossings counts this many more: the move that
+#: draws the rope back into view (``VIEW``, docs/untangling.md), which changes no crossing. Before session 28 such
+#: a rehearsal came after every one in view, so a pull that left 3 crossings in view was made rather than one
+#: that cleared the rope and dragged its end out of view (6 crossings seed 1014, at one crossing; in 12 of the 174
+#: rehearsed steps of session 27's 72 episodes, seeds 1006-1017, progress was made only out of view)
+VIEW_MOVE_CROSSINGS = 1
 
 
 @dataclass(frozen=True)
 class Outcome:
     """What one rehearsed move left in the twin: its diagram's ``crossings`` (None when it could not be
-    seen), whether a rope was dragged partly out of view (``left_view``), the simulation ``problem`` that
-    stopped it (None when it ran), the diagram's Gauss code, the rehearsal's wall time and, when asked for,
-    the camera's ``image`` of the twin afterwards (RGB; not in the JSON)."""
+    seen), whether a rope was dragged partly out of view (``left_view``) and then how often the twin's whole
+    ropes cross, in view and out of it (``whole_crossings``; None when not counted), the simulation
+    ``problem`` that stopped it (None when it ran), the diagram's Gauss code, the rehearsal's wall time and,
+    when asked for, the camera's ``image`` of the twin afterwards (RGB; not in the JSON)."""
 
     crossings: int | None
     left_view: bool = False
@@ -57,26 +75,41 @@ class Outcome:
     code: str | None = None
     wall_s: float = 0.0
     image: Any = field(default=None, compare=False, repr=False)
+    whole_crossings: int | None = None
+
+    def left(self) -> float:
+        """The crossings the move leaves the loop to remove: those seen; for a rope dragged out of view those of
+        the whole ropes (the ones seen when not counted), plus :data:`VIEW_MOVE_CROSSINGS` unless there are none;
+        infinite after a simulation problem or when nothing could be seen."""
+        if self.problem is not None or self.crossings is None:
+            return math.inf
+        if not self.left_view:
+            return float(self.crossings)
+        whole = self.crossings if self.whole_crossings is None else self.whole_crossings
+        if whole == 0 and self.whole_crossings is not None:
+            return 0.0
+        return float(whole + VIEW_MOVE_CROSSINGS)
 
     def reached(self, crossings: int) -> bool:
-        """Whether the rehearsal ran, kept the ropes in view and left at most ``crossings`` crossings."""
-        return (
-            self.problem is None and not self.left_view and self.crossings is not None and self.crossings <= crossings
-        )
+        """Whether the rehearsal ran and left the loop at most ``crossings`` crossings to remove (:meth:`left`)."""
+        return self.left() <= crossings
 
-    def key(self) -> tuple[bool, bool, float]:
-        """Sort key, best first: no problem, in view, fewest crossings."""
-        return (self.problem is not None, self.left_view, math.inf if self.crossings is None else self.crossings)
+    def key(self) -> tuple[bool, float, bool]:
+        """Sort key, best first: no problem, the fewest crossings left (:meth:`left`), in view."""
+        return (self.problem is not None, self.left(), self.left_view)
 
     def to_json(self) -> dict[str, Any]:
-        """The outcome as JSON-ready values."""
-        return {
+        """The outcome as JSON-ready values (``whole_crossings`` only when counted)."""
+        out: dict[str, Any] = {
             "crossings": self.crossings,
             "left_view": self.left_view,
             "problem": self.problem,
             "code": self.code,
             "wall_s": round(self.wall_s, 2),
         }
+        if self.whole_crossings is not None:
+            out["whole_crossings"] = self.whole_crossings
+        return out
 
 
 def rehearse(
@@ -96,7 +129,7 @@ def rehearse(
     one :class:`Outcome` per option rehearsed, in order; raises :class:`robot.sim.twin.TwinError` when no
     faithful twin can be made."""
     from knotcore.notation import format as format_code
-    from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world
+    from robot.loop import PerceptionFailure, _failure_kind, _has_out_of_view_end, scene_from_world, world_crossings
     from robot.sim.twin import build_twin
 
     twin = build_twin(scene, world)
@@ -120,9 +153,10 @@ def rehearse(
                     outcome = Outcome(None, left_view=True, wall_s=time.perf_counter() - t0, image=image)
                 else:
                     left = _has_out_of_view_end(seen) and not out_before
+                    whole = world_crossings(twin) if left else None  # the ropes lay wholly in view: count them all
                     code = format_code(seen, "gauss")
                     wall = time.perf_counter() - t0
-                    outcome = Outcome(len(seen), left_view=left, code=code, wall_s=wall, image=image)
+                    outcome = Outcome(len(seen), left, code=code, wall_s=wall, image=image, whole_crossings=whole)
             outcomes.append(outcome)
             if enough is not None and enough(option, outcome):
                 break
@@ -155,7 +189,8 @@ def draw_rehearsals(outcomes: Sequence[Outcome], labels: Sequence[str], made: in
         tile = cv2.resize(
             np.ascontiguousarray(o.image, dtype=np.uint8), None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA
         )
-        left = o.problem or ("rope out of view" if o.left_view else f"{o.crossings} crossing(s)")
+        seen = "no rope in view" if o.crossings is None else f"{o.crossings} crossing(s)"
+        left = o.problem or seen + (", rope out of view" if o.left_view and o.crossings is not None else "")
         for row, text in enumerate((f"{label}", f"-> {left}" + ("  (made)" if k == made else ""))):
             cv2.putText(tile, text, (4, 14 + 14 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
         colour = (40, 170, 40) if k == made else (200, 200, 200)

@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 from robot.loop import same_diagram, scene_from_world  # noqa: E402
-from robot.rehearsal import Outcome, best, rehearse  # noqa: E402
+from robot.rehearsal import VIEW_MOVE_CROSSINGS, Outcome, best, rehearse  # noqa: E402
 from robot.sim.tangles import make_tangle  # noqa: E402
 from robot.sim.twin import TwinError, build_twin  # noqa: E402
 from robot.sim.world import World  # noqa: E402
@@ -75,6 +75,33 @@ def test_rehearsals_start_from_the_same_state_and_the_best_is_picked(tangle):
     assert outcomes[1].to_json()["crossings"] == 1
 
 
+def test_a_rope_dragged_out_of_view_counts_its_whole_crossings_and_the_move_that_draws_it_back(tangle):
+    import pybullet as pb
+
+    scene = scene_from_world(tangle)
+
+    def run(twin, option):  # the whole rope 22 cm along the table's y: about 170 px left, past the view's edge
+        for body in twin.ropes[0].bodies:
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=twin.client)
+            pb.resetBasePositionAndOrientation(body, [pos[0], pos[1] + 0.22, pos[2]], orn, physicsClientId=twin.client)
+        twin.settle(0.5)
+
+    [out] = rehearse(scene, tangle, ["shift out"], run)
+    assert out.left_view and out.whole_crossings == 1 and out.to_json()["whole_crossings"] == 1
+    assert out.left() == 1 + VIEW_MOVE_CROSSINGS and out.reached(2) and not out.reached(1)
+
+
+def test_an_outcome_is_judged_by_the_crossings_it_leaves_the_loop_to_remove():
+    cleared_out_of_view = Outcome(0, left_view=True, whole_crossings=0)
+    assert cleared_out_of_view.left() == 0 and cleared_out_of_view.reached(0)
+    assert best([Outcome(3), Outcome(1), cleared_out_of_view]) == 2  # no crossing left beats any in view
+    # crossings out of view, or not counted: one more for the move that draws the rope back into view
+    assert Outcome(0, left_view=True, whole_crossings=2).left() == 2 + VIEW_MOVE_CROSSINGS
+    assert Outcome(0, left_view=True).left() == VIEW_MOVE_CROSSINGS and not Outcome(0, left_view=True).reached(0)
+    assert best([Outcome(2, left_view=True, whole_crossings=1), Outcome(2)]) == 1  # of equals, the one in view
+    assert Outcome(None, left_view=True).left() == Outcome(0, problem="slip").left() == float("inf")
+
+
 def test_rehearsals_stop_at_the_first_outcome_that_is_enough_and_draw_no_further_options(tangle):
     scene = scene_from_world(tangle)
     drawn = []
@@ -90,7 +117,7 @@ def test_rehearsals_stop_at_the_first_outcome_that_is_enough_and_draw_no_further
     outcomes = rehearse(scene, tangle, options(), run, enough=lambda option, o: option == "enough" and o.reached(1))
     assert drawn == ["stay", "enough"] and len(outcomes) == 2  # "never" was not even planned
     assert outcomes[1].reached(1) and not outcomes[1].reached(0)
-    assert not Outcome(0, left_view=True).reached(5) and not Outcome(None, problem="slip").reached(5)
+    assert not Outcome(2, left_view=True).reached(2) and not Outcome(None, problem="slip").reached(5)
 
 
 def test_the_rehearsal_picture_puts_three_twins_a_row_and_frames_the_one_made():
