@@ -134,6 +134,11 @@ VARIANT_PULL = 1.5
 #: ... and a variant whose pull the view and reach limits leave shorter than this (px) is not rehearsed (a leg by
 #: the border pulled 2 px was rehearsed, left its loop in place, and was made as the least bad)
 VARIANT_MIN_PULL_PX = 30.0
+#: the first grasp variant of an end pull whose end passes over where the tip carry does not apply is the bold
+#: tip carry (``robot.grasp.plan_tip_carry``'s ``bold``): in the end game the end segments are long (a median
+#: 330 px from end to crossing at 1-2 crossings in simulated loop frames, where the tip carry stops at
+#: ``TIP_MAX_PX`` = 200), and the twin, not the sweep check, judges what the segment sweeps. False: not tried
+BOLD_TIP_VARIANT = True
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
 
@@ -289,16 +294,25 @@ def grasp_for(
     leg is long enough; a loop longer than ``robot.grasp.TIGHTEN_MAX_LOOP_PX`` raises GraspError, so that the
     loop prefers another move, and its last resort flips it).
     ``alternative`` 1 asks for the other construction where a move has two (:func:`grasp_variants`): the
-    other leg of a tightened R1, the seed's ring pull instead of a tip carry; ``pull`` scales the pull (grasp to
+    other leg of a tightened R1, the seed's ring pull instead of a tip carry; 2 the bold tip carry of an end that
+    passes over where the tip carry does not apply (``robot.grasp.plan_tip_carry``'s ``bold``: its end segment
+    may be long and sweep over rope; for rehearsal on a twin); ``pull`` scales the pull (grasp to
     target) before the view and reach limits (not a flip's or a tip carry's, which are placed, not pulled).
     Returns the plan in pixels, in table numbers and the fraction of the pull kept. Raises RobotError or
     ValueError when no grasp can be planned (GraspError when the move has no such alternative)."""
     from robot import loop
 
-    if alternative not in (0, 1):
-        raise ValueError(f"alternative must be 0 or 1, got {alternative}")
+    if alternative not in (0, 1, 2):
+        raise ValueError(f"alternative must be 0, 1 or 2, got {alternative}")
     diameter = world.ropes[0].spec.diameter if world.ropes else 0.012
     tip = plan_tip_carry(scene, move, margin=loop.TIP_VIEW_MARGIN_PX) if TIP_CARRIES else None
+    if alternative == 2:
+        if tip is not None or move.kind is not MoveKind.END:
+            raise GraspError(f"{move!r}: no bold tip carry (not an end pull, or its tip carry applies)")
+        tip = plan_tip_carry(scene, move, margin=loop.TIP_VIEW_MARGIN_PX, bold=True)
+        if tip is None:
+            raise GraspError(f"{move!r}: no bold tip carry (the end passes under, or no clear way for its tip)")
+        alternative = 0
     tightened = None
     if r1 == "tighten" and move.kind is MoveKind.R1:  # the leg with most of its pull in view; no leg: the flip
         legs = sorted(plan_r1_tighten(scene, move), key=lambda p: -loop._in_view_target(p, world.camera).pull_px)
@@ -500,15 +514,18 @@ def grasp_variants(
     end_arc: float | None = None,
 ) -> list[Candidate]:
     """Other grasps for ``cand``'s move, for the loop to rehearse when the candidates' own grasps all fail on
-    the twin (:mod:`robot.rehearsal`): the move's other construction (:func:`grasp_for`'s ``alternative``),
+    the twin (:mod:`robot.rehearsal`): for an end that passes over where the tip carry does not apply, the bold
+    tip carry (:data:`BOLD_TIP_VARIANT`); the move's other construction (:func:`grasp_for`'s ``alternative``),
     then each construction with its pull :data:`VARIANT_PULL` times as long, each labelled (``variant``);
     those that cannot be planned, that grasp and pull as another already does, or whose pull the limits cut
     below :data:`SURE_KEPT_MIN` of it or :data:`VARIANT_MIN_PULL_PX` are left out."""
     options = {"mask": mask, "lift": lift, "r1": r1, "flip_beyond": flip_beyond, "end_arc": end_arc}
     out: list[Candidate] = []
     seen = [cand.gplan]
-    for alternative, pull in ((1, 1.0), (0, VARIANT_PULL), (1, VARIANT_PULL)):
-        name = ", ".join(filter(None, ["other grasp" if alternative else "", f"pull x{pull:g}" if pull != 1 else ""]))
+    tries = ((2, 1.0),) if BOLD_TIP_VARIANT else ()
+    for alternative, pull in (*tries, (1, 1.0), (0, VARIANT_PULL), (1, VARIANT_PULL)):
+        grasp = {0: "", 1: "other grasp", 2: "bold tip carry"}[alternative]
+        name = ", ".join(filter(None, [grasp, f"pull x{pull:g}" if pull != 1 else ""]))
         var = _candidate(scene, world, cand.move, cand.plan_cost, cand.failures, options, alternative, pull, name)
         if var.gplan is None or any(_same_grasp(var.gplan, g) for g in seen):
             continue

@@ -134,6 +134,9 @@ turned this far (degrees, either side; 0 is straight across), in this order. Off
 let 61 of 194 ends that pass over in random scenes (tests/grasp_scenes.py, 300 seeds) be carried by the tip
 instead of 43, but with the view margin at 20 px as well the loop untangled 3 of the first 8 tangles of 4-6
 crossings against 6 (docs/untangling.md, session 11)."""
+TIP_BOLD_MIN_PX = 60.0
+"""``tip-carry``, bold (:func:`plan_tip_carry`): a direction whose taut landing lies out of the image is still
+taken when this much (px from the crossing) of it lies inside; the tip lands there, its segment left slack."""
 TIP_SWEEP_CHECK = True
 """``tip-carry``: besides the tip's path, the segment's new line must cross no rope and the region the segment
 sweeps (:func:`swept_rope`) must hold none (session 13: a 180 px end whose tip's path was clear swept a whole
@@ -528,13 +531,17 @@ def path_crossings(
     return sum(1 for a, b, _ in find_intersections(lines) if (a.strand == 0) != (b.strand == 0))
 
 
-def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGIN_PX) -> GraspPlan | None:
+def plan_tip_carry(
+    scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGIN_PX, bold: bool = False
+) -> GraspPlan | None:
     """The ``tip-carry`` end pull (module docstring), or None where it does not apply: the end passes under
     at its crossing, the end segment is longer than :data:`TIP_MAX_PX`, or every direction tried
     (:data:`TIP_TURNS_DEG`, then :data:`TIP_NORMAL_TURNS_DEG`) carries the tip across rope other than the strand
     it passes over (and the end segment itself), across that strand other than once near the crossing, lays the
     segment across rope or sweeps it over rope (:data:`TIP_SWEEP_CHECK`), lands it within two widths of rope, or
-    leaves the image (``margin`` px inside it)."""
+    leaves the image (``margin`` px inside it). ``bold`` drops the two checks of what the segment sweeps (its
+    length, and the rope in the region it sweeps or across its new line), for a carry that is tried on a twin of
+    the scene before it is made (:func:`robot.choice.grasp_variants`)."""
     if move.kind is not MoveKind.END or move.end is None:
         return None
     strand, side = move.end
@@ -546,7 +553,7 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
         return None
     other = crossing.under
     length = own.arc_length if side == "head" else rope.length - own.arc_length
-    if length > TIP_MAX_PX or length <= TIP_GRASP_PX:
+    if (length > TIP_MAX_PX and not bold) or length <= TIP_GRASP_PX:
         return None
     c = np.array(crossing.centre, dtype=float)
     t = np.array(own.tangent, dtype=float) * (1.0 if side == "head" else -1.0)  # on past the crossing
@@ -563,6 +570,7 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
     reach = length + TIP_BEYOND_PX
     # the rope's own way on past the crossing, turned; then straight across the strand passed over, turned
     ways = [(t, turn) for turn in TIP_TURNS_DEG] + [(beyond * n, turn) for turn in TIP_NORMAL_TURNS_DEG]
+    sweeps = TIP_SWEEP_CHECK and not bold
     for way, turn in ways:
         for sign in (1.0, -1.0) if turn else (1.0,):
             a = math.radians(sign * turn)
@@ -571,12 +579,15 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
                 continue
             target = c + reach * u
             if not (margin <= target[0] <= width - 1 - margin and margin <= target[1] <= height - 1 - margin):
-                continue
+                room = _room_in_image(c, u, (width, height), margin) if bold else 0.0
+                if room < TIP_BOLD_MIN_PX:
+                    continue
+                target = c + room * u  # the bold carry lands short of taut, inside the image
             # over the strand below once, near the crossing, and over nothing else (not around the strand, not
             # in and out of a loop it makes)
             if path_crossings(scene, tip, target, skip[:1]) != 1 or path_crossings(scene, tip, target, skip) > 0:
                 continue
-            if TIP_SWEEP_CHECK and (
+            if sweeps and (
                 path_crossings(scene, c + 2 * w * u, target, skip[:1]) > 0  # laid across nothing
                 or swept_rope(scene, strand, side, label, target) > 0
             ):
@@ -597,6 +608,21 @@ def plan_tip_carry(scene: Scene, move: _MoveLike, *, margin: float = IMAGE_MARGI
                 construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
             )
     return None
+
+
+def _room_in_image(c: np.ndarray, u: np.ndarray, size: tuple[int, int], margin: float) -> float:
+    """How far (px) from ``c`` along the unit vector ``u`` the image (``size``: width, height) goes on, ``margin``
+    px inside its border; 0 when ``c`` itself is not inside."""
+    far = math.inf
+    for k, top in enumerate(size):
+        lo, hi = margin, top - 1 - margin
+        if not lo <= c[k] <= hi:
+            return 0.0
+        if u[k] > 1e-12:
+            far = min(far, (hi - c[k]) / u[k])
+        elif u[k] < -1e-12:
+            far = min(far, (lo - c[k]) / u[k])
+    return float(far)
 
 
 def sweep_region(scene: Scene, strand: int, side: str, label: int, target: Sequence[float]) -> np.ndarray:

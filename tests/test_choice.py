@@ -14,7 +14,7 @@ from knotcore.primitives import MoveKind, find_moves
 from perception.scene import Scene
 from robot import choice
 from robot.choice import Candidate, _clearest_end_pull, first_moves, pull_crossings
-from robot.grasp import plan_grasp
+from robot.grasp import GraspError, plan_grasp
 from robot.loop import _in_view_target, end_target
 from tests.grasp_scenes import loop_scene
 
@@ -488,5 +488,27 @@ def test_grasp_variants_are_the_other_construction_and_longer_pulls(monkeypatch)
         ]
         monkeypatch.setattr(choice, "VARIANT_MIN_PULL_PX", 1000.0)  # every pull too short: no variant
         assert choice.grasp_variants(kink, world, own, **opts) == []
-        with pytest.raises(ValueError, match="alternative must be 0 or 1"):
+        with pytest.raises(ValueError, match="alternative must be 0, 1 or 2"):
+            choice.grasp_for(kink, r1.to_move(kink.diagram), world, alternative=3, **opts)
+        with pytest.raises(GraspError, match="no bold tip carry"):
             choice.grasp_for(kink, r1.to_move(kink.diagram), world, alternative=2, **opts)
+
+
+def test_an_end_too_long_for_the_tip_carry_gets_the_bold_one_as_its_first_variant(monkeypatch):
+    pytest.importorskip("pybullet")
+    from moves.abstract import AbstractMove
+    from robot.grasp import TIP_MAX_PX, GraspRule
+    from robot.sim.world import World
+
+    opts = {"mask": None, "lift": 0.1, "r1": "tighten"}
+    start = 300 - TIP_MAX_PX - 20  # rope 1's head passes over rope 2 (x = 300) 220 px from its end
+    two, _ = _end_plan([[start, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]])
+    head = AbstractMove.from_move([m for m in find_moves(two.diagram, ["END"]) if m.end == (0, "head")][0])
+    with World(seed=1) as world:
+        own = choice._candidate(two, world, head, 1.0, 0, opts)
+        assert own.gplan.rule is not GraspRule.TIP_CARRY
+        out = choice.grasp_variants(two, world, own, **opts)
+        assert out[0].variant == "bold tip carry" and out[0].gplan.rule is GraspRule.TIP_CARRY
+        assert out[0].gplan.target[0] > 300 and out[0].doubt == 0  # beyond the strand, a sure construction
+        monkeypatch.setattr(choice, "BOLD_TIP_VARIANT", False)
+        assert "bold tip carry" not in [v.variant for v in choice.grasp_variants(two, world, own, **opts)]

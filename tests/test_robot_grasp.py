@@ -471,6 +471,26 @@ def test_no_tip_carry_under_a_strand_along_a_long_end_or_across_other_rope():
     assert plan_tip_carry(walled, pull) is None
 
 
+def test_the_bold_tip_carry_takes_a_long_end_and_lands_short_of_taut_inside_the_image():
+    from robot.grasp import TIP_BOLD_MIN_PX, TIP_MAX_PX, plan_tip_carry
+
+    start = 300 - TIP_MAX_PX - 20  # rope 1's head passes over rope 2 (x = 300) 220 px from its end
+    long, pull = _head_pull([[[start, 160, 1], [500, 160, 1]], [[300, 60, 0], [300, 260, 0]]])
+    assert plan_tip_carry(long, pull) is None
+    plan = plan_tip_carry(long, pull, bold=True)
+    c = np.array(long.crossings[1].centre)
+    assert plan is not None and plan.target[0] > 300
+    assert np.hypot(*np.subtract(plan.target, c)) == pytest.approx(220 + 20)  # taut: it fits in the image
+    # the same crossing 120 px from the right border: no taut landing fits in the image, so the tip lands inside it
+    right, pull = _head_pull([[[start + 220, 160, 1], [620, 160, 1]], [[520, 60, 0], [520, 260, 0]]])
+    assert plan_tip_carry(right, pull) is None
+    plan = plan_tip_carry(right, pull, bold=True, margin=5.0)
+    reach = float(np.hypot(*np.subtract(plan.target, right.crossings[1].centre)))
+    assert TIP_BOLD_MIN_PX <= reach < 220 and plan.target[0] == pytest.approx(640 - 1 - 5.0)
+    under, pull = _head_pull([[[start, 160, 0], [500, 160, 0]], [[300, 60, 1], [300, 260, 1]]])
+    assert plan_tip_carry(under, pull, bold=True) is None  # an end that passes under is never carried by its tip
+
+
 def test_where_no_turn_of_the_ropes_own_way_is_clear_the_tip_is_carried_straight_across(monkeypatch):
     from robot import grasp
     from robot.grasp import TIP_BEYOND_PX, plan_tip_carry
