@@ -96,6 +96,18 @@ def _sim_dataset(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rehearsed(t: dict) -> str:
+    """What one rehearsal (a step's ``choice.rehearsal`` entry) left, in a few words: its simulation problem, or
+    the crossings seen, for a rope dragged out of view those of its whole length."""
+    if t["problem"]:
+        return str(t["problem"])
+    if t["crossings"] is None:
+        return "no rope in view"
+    if t["left_view"]:
+        return f"{t.get('whole_crossings', t['crossings'])}, rope out of view"
+    return str(t["crossings"])
+
+
 def _error(message: str) -> int:
     print(f"error: {message}", file=sys.stderr)
     return 2
@@ -148,11 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"  truth  {record.truth or '(no rope in view)'}  [the simulation's diagram: this frame was misread]")
         tried = (record.choice or {}).get("rehearsal")
         if tried:
-            said = ", ".join(
-                f"{t['move']}: {t['problem'] or ('out of view' if t['left_view'] else t['crossings'])}"
-                + (" (made)" if t["made"] else "")
-                for t in tried
-            )
+            said = ", ".join(f"{t['move']}: {_rehearsed(t)}" + (" (made)" if t["made"] else "") for t in tried)
             print(f"  rehearsed on a twin: {said}")
         if record.move is not None and "note" in record.move:  # a recovery carry: not a diagram move
             print(f"  move   {record.move['kind']}: {record.move['note']}")

@@ -280,6 +280,17 @@ def test_perception_errors_count_how_the_check_met_each_misread_frame():
     }  # fmt: skip
 
 
+def test_the_cli_says_what_each_rehearsal_left():
+    from robot.cli import _rehearsed
+
+    entry = {"problem": None, "crossings": 2, "left_view": False}
+    assert _rehearsed(entry) == "2"
+    assert _rehearsed({**entry, "crossings": 0, "left_view": True, "whole_crossings": 1}) == "1, rope out of view"
+    assert _rehearsed({**entry, "left_view": True}) == "2, rope out of view"  # the whole ropes not counted
+    assert _rehearsed({**entry, "crossings": None, "left_view": True}) == "no rope in view"
+    assert _rehearsed({**entry, "problem": "penetration"}) == "penetration"
+
+
 def test_sim_dataset_writes_the_synthetic_layout(tmp_path, capsys):
     from perception.rope_maps import RopeMaps
     from perception.training.data import open_source
