@@ -136,8 +136,9 @@ VARIANT_PULL = 1.5
 VARIANT_MIN_PULL_PX = 30.0
 #: the first grasp variant of an end pull whose end passes over where the tip carry does not apply is the bold
 #: tip carry (``robot.grasp.plan_tip_carry``'s ``bold``): in the end game the end segments are long (a median
-#: 330 px from end to crossing at 1-2 crossings in simulated loop frames, where the tip carry stops at
-#: ``TIP_MAX_PX`` = 200), and the twin, not the sweep check, judges what the segment sweeps. False: not tried
+#: 392 px from end to crossing for the 14 ends over at 1-2 crossings in 161 simulated scenes, where the tip carry
+#: stops at ``TIP_MAX_PX`` = 200; docs/untangling.md, session 28), and the twin, not the sweep check, judges what
+#: the segment sweeps. False: not tried
 BOLD_TIP_VARIANT = True
 _REDUCING = (MoveKind.R2, MoveKind.R1, MoveKind.END)
 _EPS = 1e-6
