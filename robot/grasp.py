@@ -578,11 +578,11 @@ def plan_tip_carry(
             if beyond * float(u @ n) < TIP_ACROSS_MIN:  # not well beyond the strand passed over
                 continue
             target = c + reach * u
-            if not (margin <= target[0] <= width - 1 - margin and margin <= target[1] <= height - 1 - margin):
-                room = _room_in_image(c, u, (width, height), margin) if bold else 0.0
-                if room < TIP_BOLD_MIN_PX:
-                    continue
+            if not _inside(scene, target, margin):
+                room = _room(scene, c, u, margin) if bold else 0.0
                 target = c + room * u  # the bold carry lands short of taut, inside the image
+                if room < TIP_BOLD_MIN_PX or not _inside(scene, target, margin):
+                    continue
             # over the strand below once, near the crossing, and over nothing else (not around the strand, not
             # in and out of a loop it makes)
             if path_crossings(scene, tip, target, skip[:1]) != 1 or path_crossings(scene, tip, target, skip) > 0:
@@ -608,21 +608,6 @@ def plan_tip_carry(
                 construction=Construction(crossing_centres=(_pt(c),), end_point=_pt(tip)),
             )
     return None
-
-
-def _room_in_image(c: np.ndarray, u: np.ndarray, size: tuple[int, int], margin: float) -> float:
-    """How far (px) from ``c`` along the unit vector ``u`` the image (``size``: width, height) goes on, ``margin``
-    px inside its border; 0 when ``c`` itself is not inside."""
-    far = math.inf
-    for k, top in enumerate(size):
-        lo, hi = margin, top - 1 - margin
-        if not lo <= c[k] <= hi:
-            return 0.0
-        if u[k] > 1e-12:
-            far = min(far, (hi - c[k]) / u[k])
-        elif u[k] < -1e-12:
-            far = min(far, (lo - c[k]) / u[k])
-    return float(far)
 
 
 def sweep_region(scene: Scene, strand: int, side: str, label: int, target: Sequence[float]) -> np.ndarray:
@@ -1183,10 +1168,16 @@ def _clip(scene: Scene, g: np.ndarray, target: np.ndarray, warnings: list[str]) 
     return clipped, _pt(target)
 
 
-def _room(scene: Scene, g: np.ndarray, u: np.ndarray) -> float:
-    """How far (px) one can go from ``g`` along unit ``u`` and stay ``IMAGE_MARGIN_PX`` inside the image."""
+def _inside(scene: Scene, p: np.ndarray, margin: float = IMAGE_MARGIN_PX) -> bool:
+    """Whether the point ``p`` (px) lies at least ``margin`` px inside the image."""
     w, h = scene.image_size
-    lo, hi = (IMAGE_MARGIN_PX, IMAGE_MARGIN_PX), (w - 1 - IMAGE_MARGIN_PX, h - 1 - IMAGE_MARGIN_PX)
+    return bool(margin <= p[0] <= w - 1 - margin and margin <= p[1] <= h - 1 - margin)
+
+
+def _room(scene: Scene, g: np.ndarray, u: np.ndarray, margin: float = IMAGE_MARGIN_PX) -> float:
+    """How far (px) one can go from ``g`` along unit ``u`` and stay ``margin`` px inside the image."""
+    w, h = scene.image_size
+    lo, hi = (margin, margin), (w - 1 - margin, h - 1 - margin)
     t = math.inf
     for k in range(2):
         if u[k] > 1e-12:

@@ -85,9 +85,9 @@ class Outcome:
             return math.inf
         if not self.left_view:
             return float(self.crossings)
-        whole = self.crossings if self.whole_crossings is None else self.whole_crossings
-        if whole == 0 and self.whole_crossings is not None:
+        if self.whole_crossings == 0:  # nothing crosses, in view or out of it: done
             return 0.0
+        whole = self.crossings if self.whole_crossings is None else self.whole_crossings
         return float(whole + VIEW_MOVE_CROSSINGS)
 
     def reached(self, crossings: int) -> bool:
