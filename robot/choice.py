@@ -79,6 +79,12 @@ RECOVERY_PULL_PX = 120.0
 #: the rope runs out of view where the arm does not reach (a tail leaving the bottom border in front of the
 #: robot's base stopped a session-16 episode at 4 crossings with every point up to 100 px out of reach)
 RECOVERY_GRASP_PX = (40.0, 70.0, 100.0, 150.0, 200.0)
+#: a view recovery's carry goes toward the middle of the view or turned this far (degrees) to either side of it,
+#: whichever way its path crosses the fewest strands (then the least turned): the rope behind the hand comes
+#: in along the path and lies over what it crosses. Straight to the middle, 47 view carries in session 28's 108
+#: episodes added 0.51 crossings each (16 more, 12 fewer), one 1 -> 6 across a loop (6 crossings seed 1010);
+#: () carries toward the middle only
+RECOVERY_TURNS_DEG = (30.0, 60.0, 90.0)
 #: a reach recovery grasps rope at least this far (px) inside the reach mask, ...
 REACH_INSET_PX = 20.0
 #: ... at points this far apart along the rope (px)
@@ -387,9 +393,7 @@ def _clearest_end_pull(scene: Scene, gplan: GraspPlan, world: Any, side: str) ->
     best_cost, best = CROSSED_PX * crossed0 + SHORTFALL_WEIGHT * lost0, gplan
     for turn in END_TURNS_DEG:
         for sign in (1.0, -1.0):
-            a = math.radians(sign * turn)
-            rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
-            t = g + rot @ d
+            t = g + _turned(d, sign * turn)
             cand = replace(gplan, target=(float(t[0]), float(t[1])))
             crossed, lost = score(cand)
             c = CROSSED_PX * crossed + SHORTFALL_WEIGHT * lost + TURN_PX_PER_DEG * turn
@@ -624,20 +628,36 @@ def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: fl
 
 def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> list[Drag]:
     """Carries that draw a rope whose end has left the view back in: grasp the strand just inside the border
-    where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach, in that order) and take it
-    :data:`RECOVERY_PULL_PX` toward the middle of the view (kept in view and in reach); the loop takes the
-    first the arm can do. Empty when no strand has an end out of view, or no grasp point is in reach."""
-    out = []
+    where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach) and take it :data:`RECOVERY_PULL_PX`
+    toward the middle of the view or turned from it (:data:`RECOVERY_TURNS_DEG`; kept in view and in reach),
+    best first: the grasp nearest the border, then the fewest strands crossed by the path (the rope behind the
+    hand follows it in and lies over them), then at least half the pull kept, then the least turned; the loop
+    takes the first the arm can do. Empty when no strand has an end out of view, or no grasp point is in reach."""
+    ranked: list[tuple[int, int, bool, float, int, Drag]] = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
             continue
         rope = scene.ropes[k]
+        behind_px = 2.0 * rope.width  # the rope the hand draws along: from the end to two widths past the grasp
         for side, end in (("head", strand.head), ("tail", strand.tail)):
             if end is not End.OUT_OF_VIEW:
                 continue
-            for s in _end_grasps(rope, side, mask, rope.length):
-                out.append(_drag(scene, world, k, s, _middle(scene) - rope.point_at(s), lift))
-    return out
+            for order, s in enumerate(_end_grasps(rope, side, mask, rope.length)):
+                behind = [(k, 0.0, s + behind_px) if side == "head" else (k, s - behind_px, rope.length)]
+                toward = _middle(scene) - rope.point_at(s)
+                for turn in (0.0, *RECOVERY_TURNS_DEG):
+                    for sign in (1.0, -1.0) if turn else (1.0,):
+                        drag = _drag(scene, world, k, s, _turned(toward, sign * turn), lift)
+                        crossed = path_crossings(scene, drag.grasp, drag.target, behind)
+                        short = math.dist(drag.grasp, drag.target) < RECOVERY_PULL_PX / 2
+                        ranked.append((order, crossed, short, turn, len(ranked), drag))
+    return [r[-1] for r in sorted(ranked, key=lambda r: r[:5])]
+
+
+def _turned(v: np.ndarray, degrees: float) -> np.ndarray:
+    """``v`` (px, image frame) turned by ``degrees``."""
+    a = math.radians(degrees)
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ np.asarray(v, dtype=float)
 
 
 def _end_grasps(rope: RopeGeometry, side: str, mask: np.ndarray | None, below: float) -> list[float]:

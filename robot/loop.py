@@ -481,6 +481,11 @@ REMEMBER_FAILURES = True
 #: read as 0 crossings by a perceiver in doubt (:meth:`VisionPerceiver.doubts`: a traced rope stops at no rope
 #: end); 0 trusts every such frame (docs/untangling.md, session 18)
 SPREAD_LOOKS = 1
+#: carries in a row that draw a rope dragged partly out of view back in (move kind ``VIEW``,
+#: :func:`robot.choice.view_recoveries`, :data:`robot.choice.RECOVERY_PULL_PX` each) before the episode stops with
+#: ``left_view``; until session 29 the loop's ``recoveries`` (2), which left 6 crossings seed 1010 out of view
+#: after an end pull of 331 px, each of its two carries having drawn more rope in
+VIEW_RECOVERIES = 4
 #: after every carry the loop lets the rope come to rest before it looks again: every link slower than
 #: SETTLE_SPEED (m/s) for SETTLE_HOLD (s), for at most SETTLE_MAX_S (s). At 10 mm/s for 0.25 s (until session
 #: 12) a link resting on a crossing slid 41 mm off it while the arm came from park to grasp it (14 s), and the
@@ -755,8 +760,8 @@ def run_episode(
     :func:`flip_target`'s ``beyond``); ``lift`` (m above the rope; None: :data:`LIFT`) and ``carry_speed`` (m/s) shape
     every carry; ``end_arc`` sets the end pull's length from the rope's arc length (:func:`end_target`; None:
     :data:`END_ARC_FACTOR` in diagrams of at most :data:`ARC_PULL_CROSSINGS` crossings, the seed's elsewhere).
-    When a carry drags a rope partly out of view, up to ``recoveries`` carries in a row draw it back
-    (:func:`robot.choice.view_recovery`) before the episode stops with ``left_view``; when the grasps of all
+    When a carry drags a rope partly out of view, up to :data:`VIEW_RECOVERIES` carries in a row draw it back
+    (:func:`robot.choice.view_recoveries`) before the episode stops with ``left_view``; when the grasps of all
     the cheapest first moves are out of the arm's reach, up to ``recoveries`` carries in a row bring that rope
     back into reach (:func:`robot.choice.reach_recoveries`, move kind ``REACH``); when a perceiver in doubt
     (its ``doubts()``, :meth:`VisionPerceiver.doubts`) reads 0 crossings, up to :data:`SPREAD_LOOKS` carries
@@ -904,7 +909,7 @@ def run_episode(
             _finish_record(record, t0, on_step, out_dir, frame, None, None, scene)
             break
         if hidden:
-            options = view_recoveries(scene, world, mask=mask, lift=lift) if in_a_row < recoveries else []
+            options = view_recoveries(scene, world, mask=mask, lift=lift) if in_a_row < VIEW_RECOVERIES else []
             drag, motion = _first_doable(world, options, diameter, lift)
             if drag is None or index >= budget:
                 episode.reason, episode.stop = "a rope was dragged partly out of the camera's view", "left_view"

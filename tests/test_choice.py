@@ -205,6 +205,42 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
         assert view_recovery(scene_from_world(world), world, mask=None, lift=0.1) is None  # all in view
 
 
+def test_a_view_recovery_turns_its_carry_off_rope_that_lies_across_the_way_to_the_middle(monkeypatch):
+    from robot import choice
+    from robot.choice import view_recovery
+    from robot.grasp import path_crossings
+    from robot.loop import scene_from_world
+    from robot.sim.rope import RopeSpec
+    from robot.sim.world import World
+
+    def table(u, v):  # the default camera: 768.75 px a metre, image x along table -y, image y along table -x
+        return 0.5 + (160.0 - v) / 768.75, (320.0 - u) / 768.75
+
+    with World(seed=1) as world:
+        out = np.array([table(u, 100.0) for u in np.linspace(-80.0, 300.0, 40)])  # leaves the view on the left
+        world.add_rope(np.column_stack([out, np.full(40, 0.006)]), RopeSpec(length=float(380 / 768.75)))
+        across = np.array([table(110.0, v) for v in np.linspace(80.0, 150.0, 12)])  # across the way to the middle
+        world.add_rope(np.column_stack([across, np.full(12, 0.018)]), RopeSpec(length=float(70 / 768.75)))
+        world.settle(0.5)
+        scene = scene_from_world(world)
+        rope = scene.ropes[0]
+        head_out = math.dist(rope.point_at(0.0), (0.0, 100.0)) < math.dist(rope.point_at(rope.length), (0.0, 100.0))
+        behind = [(0, 0.0, 80.0)] if head_out else [(0, rope.length - 80.0, rope.length)]
+
+        def crossed(drag):
+            return path_crossings(scene, drag.grasp, drag.target, behind)
+
+        monkeypatch.setattr(choice, "RECOVERY_TURNS_DEG", ())
+        straight = view_recovery(scene, world, mask=None, lift=0.1)
+        assert straight is not None and crossed(straight) == 1  # toward the middle: over the short rope
+        monkeypatch.undo()
+        turned = view_recovery(scene, world, mask=None, lift=0.1)
+        assert turned is not None and turned.grasp == pytest.approx(straight.grasp)
+        assert crossed(turned) == 0
+        assert turned.target[0] > turned.grasp[0] + 50  # still drawn well into the view
+        assert math.dist(turned.grasp, turned.target) > choice.RECOVERY_PULL_PX / 2
+
+
 def test_rope_out_of_the_arms_reach_is_grasped_where_it_reaches_and_drawn_toward_the_middle():
     from robot.choice import REACH_INSET_PX, REACH_SPACING_PX, reach_recoveries
     from robot.loop import scene_from_world
