@@ -630,10 +630,11 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
     """Carries that draw a rope whose end has left the view back in: grasp the strand just inside the border
     where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach) and take it :data:`RECOVERY_PULL_PX`
     toward the middle of the view or turned from it (:data:`RECOVERY_TURNS_DEG`; kept in view and in reach),
-    best first: the grasp nearest the border, then the fewest strands crossed by the path (the rope behind the
-    hand follows it in and lies over them), then at least half the pull kept, then the least turned; the loop
-    takes the first the arm can do. Empty when no strand has an end out of view, or no grasp point is in reach."""
-    ranked: list[tuple[int, int, bool, float, int, Drag]] = []
+    best first: the grasp nearest the border, then at least half the pull kept (the view and the reach cut a
+    turned carry short), then the fewest strands crossed by the path (the rope behind the hand follows it in
+    and lies over them), then the least turned; the loop takes the first the arm can do. Empty when no strand
+    has an end out of view, or no grasp point is in reach."""
+    ranked: list[tuple[int, bool, int, float, int, Drag]] = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
             continue
@@ -650,7 +651,7 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
                         drag = _drag(scene, world, k, s, _turned(toward, sign * turn), lift)
                         crossed = path_crossings(scene, drag.grasp, drag.target, behind)
                         short = math.dist(drag.grasp, drag.target) < RECOVERY_PULL_PX / 2
-                        ranked.append((order, crossed, short, turn, len(ranked), drag))
+                        ranked.append((order, short, crossed, turn, len(ranked), drag))
     return [r[-1] for r in sorted(ranked, key=lambda r: r[:5])]
 
 

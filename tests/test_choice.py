@@ -207,7 +207,7 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
 
 def test_a_view_recovery_turns_its_carry_off_rope_that_lies_across_the_way_to_the_middle(monkeypatch):
     from robot import choice
-    from robot.choice import view_recovery
+    from robot.choice import view_recoveries, view_recovery
     from robot.grasp import path_crossings
     from robot.loop import scene_from_world
     from robot.sim.rope import RopeSpec
@@ -239,6 +239,10 @@ def test_a_view_recovery_turns_its_carry_off_rope_that_lies_across_the_way_to_th
         assert crossed(turned) == 0
         assert turned.target[0] > turned.grasp[0] + 50  # still drawn well into the view
         assert math.dist(turned.grasp, turned.target) > choice.RECOVERY_PULL_PX / 2
+        first = [d for d in view_recoveries(scene, world, mask=None, lift=0.1) if d.grasp == turned.grasp]
+        short = [math.dist(d.grasp, d.target) < choice.RECOVERY_PULL_PX / 2 for d in first]
+        assert len(first) == 1 + 2 * len(choice.RECOVERY_TURNS_DEG) and any(short)  # the border cuts some short
+        assert short == sorted(short)  # ... and those come last, however clear their paths
 
 
 def test_rope_out_of_the_arms_reach_is_grasped_where_it_reaches_and_drawn_toward_the_middle():
