@@ -79,12 +79,14 @@ RECOVERY_PULL_PX = 120.0
 #: the rope runs out of view where the arm does not reach (a tail leaving the bottom border in front of the
 #: robot's base stopped a session-16 episode at 4 crossings with every point up to 100 px out of reach)
 RECOVERY_GRASP_PX = (40.0, 70.0, 100.0, 150.0, 200.0)
-#: a view recovery's carry goes toward the middle of the view or turned this far (degrees) to either side of it,
-#: whichever way its path crosses the fewest strands (then the least turned): the rope behind the hand comes
-#: in along the path and lies over what it crosses. Straight to the middle, 47 view carries in session 28's 108
-#: episodes added 0.51 crossings each (16 more, 12 fewer), one 1 -> 6 across a loop (6 crossings seed 1010);
-#: () carries toward the middle only
-RECOVERY_TURNS_DEG = (30.0, 60.0, 90.0)
+#: a view recovery may also turn its carry this far (degrees) to either side of the way to the middle of the
+#: view, and then goes the way whose path crosses the fewest strands (:func:`view_recoveries`): the rope behind
+#: the hand comes in along the path. () (the default) carries toward the middle only. Straight to the middle,
+#: 47 view carries in session 28's 108 episodes (seeds 1000-1017, 1-6 crossings) added 0.51 crossings each (16 more,
+#: 12 fewer; one 1 -> 6 across a loop, 6 crossings seed 1010). Turned by (30, 60, 90), the 23 of those episodes
+#: with a view carry made 41 at +0.10 each (30 at +0.43 before) but won 14 against 17 (session 29,
+#: docs/untangling.md), so it is off
+RECOVERY_TURNS_DEG: tuple[float, ...] = ()
 #: a reach recovery grasps rope at least this far (px) inside the reach mask, ...
 REACH_INSET_PX = 20.0
 #: ... at points this far apart along the rope (px)
@@ -628,12 +630,13 @@ def view_recovery(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: fl
 
 def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: float) -> list[Drag]:
     """Carries that draw a rope whose end has left the view back in: grasp the strand just inside the border
-    where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach) and take it :data:`RECOVERY_PULL_PX`
-    toward the middle of the view or turned from it (:data:`RECOVERY_TURNS_DEG`; kept in view and in reach),
-    best first: the grasp nearest the border, then at least half the pull kept (the view and the reach cut a
-    turned carry short), then the fewest strands crossed by the path (the rope behind the hand follows it in
-    and lies over them), then the least turned; the loop takes the first the arm can do. Empty when no strand
-    has an end out of view, or no grasp point is in reach."""
+    where it leaves (at each of :data:`RECOVERY_GRASP_PX` in reach, in that order) and take it
+    :data:`RECOVERY_PULL_PX` toward the middle of the view (kept in view and in reach); the loop takes the
+    first the arm can do. With :data:`RECOVERY_TURNS_DEG`, each grasp point also has the carries turned that far
+    to either side, and the carries of every end are ranked together: the grasp nearest the border, then at
+    least half the pull kept (the view and the reach cut a turned carry short), then the fewest strands crossed
+    by the path (the rope behind the hand follows it in and lies over them), then the least turned. Empty when
+    no strand has an end out of view, or no grasp point is in reach."""
     ranked: list[tuple[int, bool, int, float, int, Drag]] = []
     for k, strand in enumerate(scene.diagram.strands):
         if strand.closed:
@@ -649,10 +652,12 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
                 for turn in (0.0, *RECOVERY_TURNS_DEG):
                     for sign in (1.0, -1.0) if turn else (1.0,):
                         drag = _drag(scene, world, k, s, _turned(toward, sign * turn), lift)
-                        crossed = path_crossings(scene, drag.grasp, drag.target, behind)
                         short = math.dist(drag.grasp, drag.target) < RECOVERY_PULL_PX / 2
+                        crossed = path_crossings(scene, drag.grasp, drag.target, behind) if RECOVERY_TURNS_DEG else 0
                         ranked.append((order, short, crossed, turn, len(ranked), drag))
-    return [r[-1] for r in sorted(ranked, key=lambda r: r[:5])]
+    if RECOVERY_TURNS_DEG:
+        ranked.sort(key=lambda r: r[:5])
+    return [r[-1] for r in ranked]
 
 
 def _turned(v: np.ndarray, degrees: float) -> np.ndarray:

@@ -205,7 +205,7 @@ def test_a_rope_dragged_out_of_view_is_drawn_back_toward_the_middle():
         assert view_recovery(scene_from_world(world), world, mask=None, lift=0.1) is None  # all in view
 
 
-def test_a_view_recovery_turns_its_carry_off_rope_that_lies_across_the_way_to_the_middle(monkeypatch):
+def test_a_view_recovery_can_turn_its_carry_off_rope_that_lies_across_the_way_to_the_middle(monkeypatch):
     from robot import choice
     from robot.choice import view_recoveries, view_recovery
     from robot.grasp import path_crossings
@@ -230,10 +230,10 @@ def test_a_view_recovery_turns_its_carry_off_rope_that_lies_across_the_way_to_th
         def crossed(drag):
             return path_crossings(scene, drag.grasp, drag.target, behind)
 
-        monkeypatch.setattr(choice, "RECOVERY_TURNS_DEG", ())
+        assert choice.RECOVERY_TURNS_DEG == ()  # the default: toward the middle only
         straight = view_recovery(scene, world, mask=None, lift=0.1)
         assert straight is not None and crossed(straight) == 1  # toward the middle: over the short rope
-        monkeypatch.undo()
+        monkeypatch.setattr(choice, "RECOVERY_TURNS_DEG", (30.0, 60.0, 90.0))
         turned = view_recovery(scene, world, mask=None, lift=0.1)
         assert turned is not None and turned.grasp == pytest.approx(straight.grasp)
         assert crossed(turned) == 0

@@ -645,3 +645,44 @@ def test_a_room_carry_is_made_only_when_no_rehearsed_move_made_progress(monkeypa
         rooms=iter([(drag, "room")]),
     )  # fmt: skip
     assert pairs[pick][1] == "move"  # of the moves, the one that left fewest crossings
+
+
+def test_a_rope_dragged_out_of_view_gets_view_recoveries_in_a_row_then_the_episode_stops(monkeypatch):
+    import dataclasses
+
+    import robot.loop as loop
+    from knotcore.diagram import End
+    from robot.loop import OraclePerceiver, run_episode, scene_from_world
+    from robot.sim.tangles import make_tangle
+    from robot.sim.world import World
+
+    with World(seed=1) as world:
+        make_tangle(world, 1, seed=1000)
+        seen = scene_from_world(world)  # one crossing, all in view
+        points, spec = world.ropes[0].points(), world.ropes[0].spec
+        assert len(seen.diagram) == 1
+        world.remove_ropes()
+        laid = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        shifted = points - np.array([0.0, 0.47 + points[:, 1].min(), 0.0])  # along table -y, partly out of view
+        world.add_rope(shifted, dataclasses.replace(spec, length=laid))
+        world.settle(0.5)
+        out = scene_from_world(world)
+        assert any(End.OUT_OF_VIEW in (s.head, s.tail) for s in out.diagram.strands) and len(out.diagram)
+
+        class DraggedOut(OraclePerceiver):  # the first frame as the tangle lay, every later one dragged out
+            def __init__(self):
+                self.frames = 0
+
+            def __call__(self, world, frame):
+                self.frames += 1
+                return (seen if self.frames == 1 else out), None
+
+        made = []
+        monkeypatch.setattr(loop, "_execute", lambda world, kind, *a, **kw: made.append(str(kind)))
+        monkeypatch.setattr(loop, "_settle", lambda world: None)
+        monkeypatch.setattr(loop, "VIEW_RECOVERIES", 3)
+        episode = run_episode(world, DraggedOut(), strategy="optimal", rehearse=0)
+    kinds = [s.move["kind"] for s in episode.steps if s.move is not None]
+    assert kinds[1:] == ["VIEW"] * 3 and kinds[0] != "VIEW"  # the move, then three carries back into view
+    assert all(s.grasp["rule"] == "view-recovery" for s in episode.steps[1:4])
+    assert episode.stop == "left_view" and not episode.success and len(made) == 4
