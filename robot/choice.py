@@ -43,6 +43,7 @@ from robot.grasp import (
     plan_tip_carry,
     samples_along,
     table_points,
+    turned,
 )
 
 __all__ = [
@@ -395,7 +396,7 @@ def _clearest_end_pull(scene: Scene, gplan: GraspPlan, world: Any, side: str) ->
     best_cost, best = CROSSED_PX * crossed0 + SHORTFALL_WEIGHT * lost0, gplan
     for turn in END_TURNS_DEG:
         for sign in (1.0, -1.0):
-            t = g + _turned(d, sign * turn)
+            t = g + turned(d, sign * turn)
             cand = replace(gplan, target=(float(t[0]), float(t[1])))
             crossed, lost = score(cand)
             c = CROSSED_PX * crossed + SHORTFALL_WEIGHT * lost + TURN_PX_PER_DEG * turn
@@ -651,19 +652,13 @@ def view_recoveries(scene: Scene, world: Any, *, mask: np.ndarray | None, lift: 
                 toward = _middle(scene) - rope.point_at(s)
                 for turn in (0.0, *RECOVERY_TURNS_DEG):
                     for sign in (1.0, -1.0) if turn else (1.0,):
-                        drag = _drag(scene, world, k, s, _turned(toward, sign * turn), lift)
+                        drag = _drag(scene, world, k, s, turned(toward, sign * turn), lift)
                         short = math.dist(drag.grasp, drag.target) < RECOVERY_PULL_PX / 2
                         crossed = path_crossings(scene, drag.grasp, drag.target, behind) if RECOVERY_TURNS_DEG else 0
                         ranked.append((order, short, crossed, turn, len(ranked), drag))
     if RECOVERY_TURNS_DEG:
         ranked.sort(key=lambda r: r[:5])
     return [r[-1] for r in ranked]
-
-
-def _turned(v: np.ndarray, degrees: float) -> np.ndarray:
-    """``v`` (px, image frame) turned by ``degrees``."""
-    a = math.radians(degrees)
-    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ np.asarray(v, dtype=float)
 
 
 def _end_grasps(rope: RopeGeometry, side: str, mask: np.ndarray | None, below: float) -> list[float]:

@@ -95,6 +95,7 @@ __all__ = [
     "plan_tip_carry",
     "plan_r1_tighten",
     "path_crossings",
+    "turned",
     "swept_rope",
     "sweep_region",
     "end_passage",
@@ -566,15 +567,13 @@ def plan_tip_carry(
     end_arc = (0.0, own.arc_length + 2 * w) if side == "head" else (own.arc_length - 2 * w, rope.length)
     across = max(3 * w, length)  # the tip passes over the strand within about its segment's length of the crossing
     skip = [(strand, *end_arc), (other.strand, other.arc_length - across, other.arc_length + across)]
-    (width, height) = scene.image_size
     reach = length + TIP_BEYOND_PX
     # the rope's own way on past the crossing, turned; then straight across the strand passed over, turned
     ways = [(t, turn) for turn in TIP_TURNS_DEG] + [(beyond * n, turn) for turn in TIP_NORMAL_TURNS_DEG]
     sweeps = TIP_SWEEP_CHECK and not bold
     for way, turn in ways:
         for sign in (1.0, -1.0) if turn else (1.0,):
-            a = math.radians(sign * turn)
-            u = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ way
+            u = turned(way, sign * turn)
             if beyond * float(u @ n) < TIP_ACROSS_MIN:  # not well beyond the strand passed over
                 continue
             target = c + reach * u
@@ -1185,6 +1184,12 @@ def _room(scene: Scene, g: np.ndarray, u: np.ndarray, margin: float = IMAGE_MARG
         elif u[k] < -1e-12:
             t = min(t, (lo[k] - g[k]) / u[k])
     return max(t, 0.0)
+
+
+def turned(v: Sequence[float] | np.ndarray, degrees: float) -> np.ndarray:
+    """The vector ``v`` (px, image frame) turned by ``degrees``: the ways a carry tries to either side of one."""
+    a = math.radians(degrees)
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ np.asarray(v, dtype=float)
 
 
 def _pt(p: Sequence[float] | np.ndarray) -> Point:
